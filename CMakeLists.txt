@@ -1,0 +1,91 @@
+cmake_minimum_required(VERSION 3.25)
+project(div2a VERSION 0.1 LANGUAGES CXX)
+
+# Debian's SystemC 2.3.4 is built for C++17: another standard fails at link time
+# on sc_api_version_2_3_4_cxx201703L.
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(DIV2A_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DIV2A_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(DIV2A_BUILD_BENCH "Build the benchmarks (never part of the test run)" ON)
+
+# Warnings are errors for project code only (third-party headers are SYSTEM includes).
+set(DIV2A_WARNINGS -Wall -Wextra -Werror)
+if(DIV2A_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---- Dependencies: Debian packages only (scripts/setup.sh installs them) ----
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SYSTEMC REQUIRED IMPORTED_TARGET systemc)   # libsystemc-dev ships no CMake config
+find_package(glm CONFIG REQUIRED)                              # libglm-dev
+find_package(OpenEXR CONFIG REQUIRED)                          # libopenexr-dev (images, machine issue)
+find_package(Threads REQUIRED)
+
+# ---- Project libraries ----
+# Shared types: number formats, instruction and result records, configuration.
+add_library(div2a_common
+  models/common/config.cpp)
+target_include_directories(div2a_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/models)
+target_compile_options(div2a_common PRIVATE ${DIV2A_WARNINGS})
+
+# Generated volumes (phantoms, random and smooth test volumes).
+add_library(div2a_volume
+  models/volume/generators.cpp)
+target_link_libraries(div2a_volume PUBLIC div2a_common)
+target_compile_options(div2a_volume PRIVATE ${DIV2A_WARNINGS})
+
+# The golden reference: plain C++, no SystemC. Everything is compared against it.
+add_library(div2a_golden
+  models/golden/arithmetic.cpp
+  models/golden/addressing.cpp
+  models/golden/instruction_timing.cpp
+  models/golden/voxel_processor_golden.cpp
+  models/golden/float_reference.cpp)
+target_link_libraries(div2a_golden PUBLIC div2a_common glm::glm)
+target_compile_options(div2a_golden PRIVATE ${DIV2A_WARNINGS})
+
+# ---- The div2a command (main job) ----
+add_executable(div2a models/cli/div2a.cpp)
+target_link_libraries(div2a PRIVATE div2a_golden div2a_volume)
+target_compile_options(div2a PRIVATE ${DIV2A_WARNINGS})
+
+# ---- Benchmarks: separate targets, never registered with CTest ----
+if(DIV2A_BUILD_BENCH)
+  add_executable(bench_golden_throughput bench/golden_throughput.cpp)
+  target_link_libraries(bench_golden_throughput PRIVATE div2a_golden div2a_volume)
+  target_compile_options(bench_golden_throughput PRIVATE ${DIV2A_WARNINGS})
+endif()
+
+# ---- Tests ----
+if(DIV2A_BUILD_TESTS)
+  enable_testing()
+  find_package(Catch2 2 CONFIG REQUIRED)                       # catch2 (v2)
+  include(Catch)
+  add_executable(div2a_tests
+    testbench/catch_sc_main.cpp
+    testbench/test_config.cpp
+    testbench/test_ring_and_subcubes.cpp
+    testbench/test_replication_estimates.cpp
+    testbench/test_addressing.cpp
+    testbench/test_arithmetic.cpp
+    testbench/test_fixed_vs_float.cpp
+    testbench/test_golden_instructions.cpp
+    testbench/test_instruction_timing.cpp
+    testbench/test_systemc_link.cpp)
+  target_link_libraries(div2a_tests PRIVATE div2a_golden div2a_volume Catch2::Catch2 PkgConfig::SYSTEMC Threads::Threads)
+  target_compile_options(div2a_tests PRIVATE ${DIV2A_WARNINGS})
+  catch_discover_tests(div2a_tests)
+
+  # The command line: bad input gives one clear line and a non-zero exit.
+  add_test(NAME cli.rejects_bad_input
+           COMMAND ${CMAKE_COMMAND} -E env bash ${CMAKE_CURRENT_SOURCE_DIR}/testbench/cli_bad_input.sh $<TARGET_FILE:div2a>)
+  add_test(NAME cli.main_job_runs COMMAND div2a --clen 64 --p 4 --ilv 1 --rays 64)
+endif()

@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Benchmarks (never part of the test run): prints tables and writes results/perf/*.csv.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${DIV2A_BUILD_DIR:-$root/build}
+"$root/scripts/build.sh" >&2
+mkdir -p "$root/results/perf"
+"$build/bench_golden_throughput" "$root/results/perf/golden_throughput.csv"
