@@ -18,6 +18,9 @@ option(DIV2A_BUILD_BENCH "Build the benchmarks (never part of the test run)" ON)
 # Warnings are errors for project code only (third-party headers are SYSTEM includes).
 set(DIV2A_WARNINGS -Wall -Wextra -Werror)
 if(DIV2A_SANITIZE)
+  # GCC 12 reports false maybe-uninitialized warnings inside libstdc++ (std::regex, used by
+  # Catch2) when instrumenting; they are not in project code.
+  list(APPEND DIV2A_WARNINGS -Wno-maybe-uninitialized)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()

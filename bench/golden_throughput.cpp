@@ -1,6 +1,7 @@
 // Benchmark (not a test): golden voxel processor throughput on 256^3 along rays, in samples per
 // second, for resample, resample with gradient and trace2. Later issues compare the SystemC model
 // against these figures. Prints a table and writes results/perf/golden_throughput.csv when asked.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -53,10 +54,15 @@ int main(int argc, char** argv) {
   std::vector<ResultRecord> out;
   out.reserve(1 << 16);
   volatile std::uint32_t sink = 0;
+  // Best of five repetitions: the least disturbed run on a shared machine.
   auto run = [&](const std::string& name, auto&& body) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const double n = body();
-    rows.push_back({name, n, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
+    double best = 1e30, n = 0;
+    for (int rep = 0; rep < 5; ++rep) {
+      const auto t0 = std::chrono::steady_clock::now();
+      n = body();
+      best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    rows.push_back({name, n, best});
   };
   run("resample", [&] {
     Instruction in;

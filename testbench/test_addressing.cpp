@@ -2,6 +2,7 @@
 // guarantees the pipeline relies on, exhaustively for clen = 64.
 #include <catch2/catch.hpp>
 
+#include <utility>
 #include <vector>
 
 #include "golden/addressing.hpp"
@@ -74,6 +75,27 @@ TEST_CASE("the paper's own-data address scl.zls.yls.xls", "[addressing]") {
   REQUIRE(right);
   CHECK(right->address == loc->address + 1);
   CHECK(right->bank == 4);
+}
+
+TEST_CASE("the worked example of docs/addressing.md", "[addressing]") {
+  const Geometry g = make_geometry(cfg(256, 16, 1));
+  const std::array<std::pair<int, std::uint32_t>, 8> octet_table = {
+      {{5, 650}, {4, 651}, {7, 650}, {6, 651}, {1, 714}, {0, 715}, {3, 714}, {2, 715}}};
+  const auto voxels = octet(Voxel3{37, 18, 5});
+  for (std::size_t i = 0; i < 8; ++i) {
+    const auto loc = locate(g, 3, voxels[i]);
+    REQUIRE(loc);
+    CHECK(loc->bank == octet_table[i].first);
+    CHECK(loc->address == octet_table[i].second);
+  }
+  const auto shell = locate(g, 3, Voxel3{32, 17, 20});
+  REQUIRE(shell);
+  CHECK(shell->bank == 2);
+  CHECK(shell->address == 139448u);
+  const auto border = locate(g, 0, Voxel3{-1, 5, 5});
+  REQUIRE(border);
+  CHECK(border->bank == 7);
+  CHECK(border->address == 131090u);
 }
 
 TEST_CASE("exhaustively for clen = 64 and every valid (p, ilv): the definite mapping", "[addressing][exhaustive]") {
