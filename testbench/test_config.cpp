@@ -59,7 +59,7 @@ TEST_CASE("bad configurations are rejected naming the key and the rule", "[confi
   CHECK(error_of(cfg(256, 16, 1, 300000)).rfind("bank_depth: must be 0 (derive) or a power of two", 0) == 0);
   CHECK(error_of(cfg(256, 16, 1, 512u * 1024u)).empty());
   CHECK(error_of(cfg(32, 8, 1)).empty());  // sclen 4 is the smallest allowed
-  CHECK(error_of(cfg(32, 16, 1)).rfind("ilv:", 0) == 0);
+  CHECK(error_of(cfg(32, 16, 1)).rfind("p: sclen", 0) == 0);  // ilv = 1: p is the one to change
 }
 
 TEST_CASE("small subcubes need more than double the own space", "[config]") {

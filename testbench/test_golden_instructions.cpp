@@ -2,6 +2,7 @@
 // resampling, gradients, search and trace.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <random>
 
 #include "golden/addressing.hpp"
@@ -264,4 +265,88 @@ TEST_CASE("a ray whose first point is not own ends at once and a zero increment 
 TEST_CASE("the processor number must exist", "[golden]") {
   CHECK_THROWS_AS(GoldenVoxelProcessor(cfg(64, 4, 1), 4), ConfigError);
   CHECK_THROWS_AS(GoldenVoxelProcessor(cfg(64, 4, 1), -1), ConfigError);
+}
+
+TEST_CASE("a value equal to the threshold does not exceed it and the reset threshold is never exceeded", "[golden][ray]") {
+  Volume flat(64);
+  std::fill(flat.value.begin(), flat.value.end(), static_cast<VoxelValue>(kValueMax));
+  GoldenVoxelProcessor vp(cfg(64, 1, 1), 0);
+  vp.load(flat);
+  Instruction s = make(Opcode::Search);
+  s.point = pt(1.25, 2.5, 3.75);
+  s.increment = pt(0.5, 0.25, 0);
+  auto r = vp.execute(s);  // threshold 4095 after reset: 4095 > 4095 is false
+  CHECK(r[0].flags == kFlagEndOfSegment);
+  CHECK(r[0].count == vp.segment_length(s.point, s.increment));
+  Instruction th = make(Opcode::LoadThreshold);
+  th.value = 4094;
+  vp.execute(th);
+  r = vp.execute(s);
+  CHECK(r[0].flags == (kFlagEndOfSegment | kFlagThresholdExceeded));
+  CHECK(r[0].count == 1);
+  CHECK(r[0].value == 4095);
+  CHECK(vp.execute(make(Opcode::Reset)).empty());
+  CHECK(vp.threshold() == kValueMax);
+  r = vp.execute(s);
+  CHECK(r[0].flags == kFlagEndOfSegment);
+}
+
+TEST_CASE("stores outside the cube are no-ops and the zero border reads as zero", "[golden]") {
+  const Volume vol = make_random_volume(64, 8);
+  GoldenVoxelProcessor vp(cfg(64, 4, 1), 0);
+  vp.load(vol);
+  Instruction st = make(Opcode::StoreBoth);
+  st.voxel = Voxel3{-1, 5, 5};  // in P0's shell, outside the cube
+  st.value = 4000;
+  st.segment = 99;
+  vp.execute(st);
+  Instruction rd = make(Opcode::ReadVoxel);
+  rd.voxel = st.voxel;
+  auto r = vp.execute(rd);
+  CHECK(r[0].flags == 0);
+  CHECK(r[0].value == 0);
+  CHECK(r[0].segment == 0);
+  rd.voxel = Voxel3{63, 4, 5};  // where a flat index of (-1, 5, 5) would land
+  r = vp.execute(rd);
+  CHECK(r[0].value == 0);  // P1's voxel: not stored at P0
+  CHECK(r[0].flags == kFlagError);
+  rd.voxel = Voxel3{0, 5, 5};
+  CHECK(vp.execute(rd)[0].value == vol.value_at(rd.voxel));
+}
+
+TEST_CASE("operands are register values: 12-bit data and 23-bit points wrap", "[golden]") {
+  const Volume vol = make_smooth_volume(64, 4);
+  GoldenVoxelProcessor vp(cfg(64, 1, 1), 0);
+  vp.load(vol);
+  Instruction st = make(Opcode::StoreValue);
+  st.voxel = Voxel3{3, 3, 3};
+  st.value = 0x1ABC;  // bit 12 is not a value bit
+  vp.execute(st);
+  Instruction rd = make(Opcode::ReadVoxel);
+  rd.voxel = Voxel3{3, 3, 3};
+  CHECK(vp.execute(rd)[0].value == 0xABC);
+  rd.voxel = Voxel3{3 + 2048, 3 - 4096, 3};  // 11-bit registers
+  CHECK(vp.execute(rd)[0].value == 0xABC);
+  Instruction a = make(Opcode::ResampleGradient), b = a;
+  a.point = pt(5.5, 6.25, 7.125);
+  b.point = a.point;
+  b.point.x += 1 << kCoordBits;
+  b.point.y -= 3 << kCoordBits;
+  CHECK(vp.execute(a) == vp.execute(b));
+}
+
+TEST_CASE("trace2 with a zero increment stops at the counter limit after 65535 records", "[golden][ray]") {
+  GoldenVoxelProcessor vp(cfg(64, 2, 1), 0);
+  vp.load(make_sphere_volume(64));
+  Instruction t = make(Opcode::Trace2);
+  t.point = pt(30.5, 30.5, 4.5);  // subcube (1,1,0): P0
+  const auto r = vp.execute(t);
+  REQUIRE(r.size() == kMaxSegmentPoints + 1);
+  CHECK(r[kMaxSegmentPoints - 1].count == kMaxSegmentPoints);
+  CHECK(r.back().flags == (kFlagEndOfSegment | kFlagCountLimit));
+  CHECK(r.back().count == kMaxSegmentPoints);
+  t.op = Opcode::Trace1;
+  const auto r1 = vp.execute(t);
+  REQUIRE(r1.size() == kMaxSegmentPoints + 1);
+  CHECK(r1.front().length == r1[1000].length);
 }

@@ -78,6 +78,17 @@ TEST_CASE("Table 2.1: directed distances to the owners of the 26 neighbours, p =
       }
 }
 
+TEST_CASE("for p = 4 and 8 the distances wrap around the ring as Table 2.1 predicts", "[ring][table2.1]") {
+  // p = 8: no distance exceeds p/2 = 4, so the table is the paper's. p = 4: +-3 is -+1 the short
+  // way round, so the vertex column's single +-3 entries join -+1; +2 and -2 are the same
+  // processor, and ddist's rule (j - i when |j - i| <= p/2) gives -2 for both from owner 2.
+  const Histogram p8 = {{{0, 0, 3, 0, 3, 0, 0}, {0, 3, 0, 6, 0, 3, 0}, {1, 0, 3, 0, 3, 0, 1}}};
+  const Histogram p4 = {{{0, 0, 3, 0, 3, 0, 0}, {0, 6, 0, 6, 0, 0, 0}, {0, 0, 4, 0, 4, 0, 0}}};
+  REQUIRE(proc(geometry(256, 4, 1), Subcube{3, 2, 5}) == 2);
+  CHECK(count_distances(geometry(256, 8, 1), Subcube{3, 2, 5}) == p8);
+  CHECK(count_distances(geometry(256, 4, 1), Subcube{3, 2, 5}) == p4);
+}
+
 TEST_CASE("for p = 4 and 8 the neighbour totals are 6 / 12 / 8 within distance 3", "[ring][table2.1]") {
   for (int p : {4, 8}) {
     const Geometry g = geometry(256, p, 1);

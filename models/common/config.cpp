@@ -41,7 +41,7 @@ Geometry make_geometry(const VoxelProcessorConfig& c) {
       << " for the two-voxel replicated shell and the supervoxels; clen " << c.clen << ", p "
       << c.p << ", ilv " << c.ilv << " give " << (cubes > c.clen ? 0 : c.clen / cubes)
       << " (p * ilv at most " << c.clen / kMinSubcubeLength << ")";
-    throw ConfigError("ilv", s.str());
+    throw ConfigError(c.ilv > 1 ? "ilv" : "p", s.str());
   }
 
   Geometry g;

@@ -103,6 +103,8 @@ constexpr std::uint32_t kCordicGainInverse = 316538;  // round(2^18 / K_h), chec
 
 // Normalisation unit (3.5): each component divided by the length, sign plus 15-bit magnitude.
 // magnitude = min(32767, round_half_up(|g| * 2^15 / L)); a zero length gives a zero vector.
+// The quotient floor(|g| * 2^16 / L) reaches 2^16 when |g| = L (an axis-aligned gradient): 1.0 is
+// not representable and saturates to 32767.
 constexpr int kNormalMagnitudeBits = 15;
 constexpr std::int32_t kNormalMagnitudeMax = (1 << kNormalMagnitudeBits) - 1;  // 32767 ~ 1.0
 
@@ -120,7 +122,7 @@ struct LutEntry {
 // ---------------------------------------------------------------------------------------------
 // Instruction set (3.8). Load-threshold is our addition: the paper has a threshold register in the
 // VI (3.5) but names no instruction that loads it; it goes through the pipeline like any other
-// so that it takes effect in arrival order (docs/arithmetic.md, "instructions").
+// so that it takes effect in arrival order (docs/instructions.md).
 enum class Opcode : std::uint8_t {
   StoreValue = 0,
   StoreSegment,

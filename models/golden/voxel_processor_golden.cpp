@@ -155,7 +155,7 @@ void GoldenVoxelProcessor::store(const Instruction& in) {
   if (!memory_.inside(in.voxel)) return;
   if (!locate(geometry_, processor_, in.voxel)) return;
   const std::size_t i = memory_.index(in.voxel);
-  if (in.op != Opcode::StoreSegment) memory_.value[i] = static_cast<VoxelValue>(in.value & kValueMax);
+  if (in.op != Opcode::StoreSegment) memory_.value[i] = in.value;
   if (in.op != Opcode::StoreValue) memory_.segment[i] = in.segment;
 }
 
@@ -168,15 +168,33 @@ std::uint64_t GoldenVoxelProcessor::load(const Volume& volume) {
       for (int x = 0; x < volume.clen; ++x) {
         in.voxel = Voxel3{x, y, z};
         const std::size_t i = volume.index(in.voxel);
-        in.value = volume.value[i];
-        in.segment = volume.segment[i];
-        if (memory_.inside(in.voxel) && locate(geometry_, processor_, in.voxel)) ++kept;
-        store(in);
+        if (!locate(geometry_, processor_, in.voxel)) continue;  // the no-op a store would be
+        memory_.value[i] = static_cast<VoxelValue>(volume.value[i] & kValueMax);
+        memory_.segment[i] = volume.segment[i];
+        ++kept;
       }
   return kept;
 }
 
-void GoldenVoxelProcessor::execute(const Instruction& in, std::vector<ResultRecord>& out) {
+namespace {
+// Operands as the port registers hold them: points and increments are 23-bit Q11.12, voxel
+// coordinates 11-bit integers (docs/arithmetic.md), values 12 bits.
+std::int32_t wrap_voxel(std::int32_t v) {
+  return static_cast<std::int32_t>(((static_cast<std::uint32_t>(v) - static_cast<std::uint32_t>(kCoordIntMin)) &
+                                    ((1u << kCoordIntBits) - 1))) + kCoordIntMin;
+}
+Instruction register_view(const Instruction& raw) {
+  Instruction in = raw;
+  in.voxel = Voxel3{wrap_voxel(raw.voxel.x), wrap_voxel(raw.voxel.y), wrap_voxel(raw.voxel.z)};
+  in.point = FixedPoint3{wrap_coord(raw.point.x), wrap_coord(raw.point.y), wrap_coord(raw.point.z)};
+  in.increment = FixedPoint3{wrap_coord(raw.increment.x), wrap_coord(raw.increment.y), wrap_coord(raw.increment.z)};
+  in.value = static_cast<VoxelValue>(raw.value & kValueMax);
+  return in;
+}
+}  // namespace
+
+void GoldenVoxelProcessor::execute(const Instruction& raw, std::vector<ResultRecord>& out) {
+  const Instruction in = register_view(raw);
   switch (in.op) {
     case Opcode::StoreValue:
     case Opcode::StoreSegment:
@@ -221,8 +239,10 @@ void GoldenVoxelProcessor::execute(const Instruction& in, std::vector<ResultReco
       threshold_ = static_cast<VoxelValue>(in.value & kValueMax);
       return;
     case Opcode::Reset:
+      threshold_ = kValueMax;  // the threshold register's reset value; memory and table stay
+      return;
     case Opcode::FifoClock:
-      return;  // no architectural state of the golden model: pipeline and FIFOs are the SystemC model's
+      return;  // the FIFOs are the SystemC model's; the golden model returns records directly
   }
 }
 

@@ -34,6 +34,7 @@ class GoldenVoxelProcessor {
   GoldenVoxelProcessor(const VoxelProcessorConfig& config, int processor);
 
   // Runs one instruction and appends its result records (none for stores, LUT writes, etc).
+  // Operands are taken as the port registers hold them (23-bit points, 11-bit voxel coordinates).
   void execute(const Instruction& instruction, std::vector<ResultRecord>& out);
   std::vector<ResultRecord> execute(const Instruction& instruction) {
     std::vector<ResultRecord> out;
