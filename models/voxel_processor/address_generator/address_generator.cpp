@@ -1,0 +1,256 @@
+#include "voxel_processor/address_generator/address_generator.hpp"
+
+namespace div2a::vp {
+
+namespace {
+int log2i(int v) {
+  int s = 0;
+  while ((1 << s) < v) ++s;
+  return s;
+}
+// Integer parts are 11-bit two's complement registers (docs/arithmetic.md).
+std::int32_t wrap_int(std::int32_t v) {
+  return ((v - kCoordIntMin) & ((1 << kCoordIntBits) - 1)) + kCoordIntMin;
+}
+// Allowed-offset mask bits per axis: bit 0 offset -1, bit 1 offset 0, bit 2 offset +1.
+int mask_bit(int offset) { return 1 << (offset + 1); }
+}  // namespace
+
+AddressGenerator::AddressGenerator(sc_core::sc_module_name name, const Geometry& geometry, int processor)
+    : sc_core::sc_module(name), geometry_(geometry), processor_(processor) {
+  shift_sclen_ = log2i(geometry_.sclen);
+  shift_n_ = log2i(geometry_.subcubes_per_axis);
+  shift_p_ = log2i(geometry_.p);
+  shift_h_ = log2i(geometry_.half);
+
+  // Regions in priority order: own, then the 26 shell subvolumes of docs/addressing.md:
+  // faces 2*axis + (sign > 0); edges 4*free axis + 2*(first thin sign > 0) + (second > 0);
+  // vertices 4*(dz > 0) + 2*(dy > 0) + (dx > 0).
+  int r = 1;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int s = -1; s <= 1; s += 2) {
+      region_offsets_[static_cast<std::size_t>(r)] = {0, 0, 0};
+      region_offsets_[static_cast<std::size_t>(r++)][static_cast<std::size_t>(axis)] = static_cast<std::int8_t>(s);
+    }
+  for (int free_axis = 0; free_axis < 3; ++free_axis) {
+    const int thin1 = free_axis == 0 ? 1 : 0, thin2 = free_axis == 2 ? 1 : 2;
+    for (int s1 = -1; s1 <= 1; s1 += 2)
+      for (int s2 = -1; s2 <= 1; s2 += 2) {
+        auto& o = region_offsets_[static_cast<std::size_t>(r++)];
+        o = {0, 0, 0};
+        o[static_cast<std::size_t>(thin1)] = static_cast<std::int8_t>(s1);
+        o[static_cast<std::size_t>(thin2)] = static_cast<std::int8_t>(s2);
+      }
+  }
+  for (int dz = -1; dz <= 1; dz += 2)
+    for (int dy = -1; dy <= 1; dy += 2)
+      for (int dx = -1; dx <= 1; dx += 2)
+        region_offsets_[static_cast<std::size_t>(r++)] = {static_cast<std::int8_t>(dx), static_cast<std::int8_t>(dy),
+                                                          static_cast<std::int8_t>(dz)};
+
+  // The definite mapping as a table (3.4: "we have made the mapping table definite").
+  mapping_table_.assign(1u << 16, -1);
+  for (std::uint32_t index = 0; index < (1u << 16); ++index) {
+    const int mx = index & 7, my = (index >> 3) & 7, mz = (index >> 6) & 7, sums = (index >> 9) & 0x7F;
+    for (int reg = 0; reg < 27; ++reg) {
+      const auto& o = region_offsets_[static_cast<std::size_t>(reg)];
+      if ((mx & mask_bit(o[0])) && (my & mask_bit(o[1])) && (mz & mask_bit(o[2])) &&
+          (sums & (1 << (o[0] + o[1] + o[2] + 3)))) {
+        mapping_table_[index] = static_cast<std::int8_t>(reg);
+        break;
+      }
+    }
+  }
+  sum_mask_of_residue_.assign(static_cast<std::size_t>(geometry_.p), 0);
+  for (int res = 0; res < geometry_.p; ++res)
+    for (int s = -3; s <= 3; ++s)
+      if (((s % geometry_.p) + geometry_.p) % geometry_.p == res)
+        sum_mask_of_residue_[static_cast<std::size_t>(res)] |= static_cast<std::uint8_t>(1 << (s + 3));
+}
+
+std::vector<AddressGenerator::PinGroup> AddressGenerator::pins() const {
+  const int per_bank = geometry_.address_bits + 3;  // address, CS, WE value, WE segment
+  return {{"ports P0/P1 (data, address and control)", 2 * (kPortDataPins + kPortControlPins)},
+          {"bank address, CS, WE value, WE segment (x8)", kBankCount * per_bank},
+          {"carries from the VI", kCarryPins},
+          {"stop from the VI", kStopPins},
+          {"controller sync to VI and SI", kSyncPins},
+          {"hold from the VI", kHoldPins},
+          {"stage-2/3 decisions to VI and SI", kAgDecisionPins},
+          {"clock, reset", 2}};
+}
+
+void AddressGenerator::push(const AgOperands& op) {
+  fifo_[static_cast<std::size_t>((fifo_head_ + fifo_count_) % kInstructionFifoDepth)] = op;
+  ++fifo_count_;
+}
+
+int AddressGenerator::region_of(const std::array<std::int32_t, 3>& v) const {
+  const int n = geometry_.subcubes_per_axis, sclen = geometry_.sclen;
+  int masks[3];
+  int tsum = 0;
+  for (int a = 0; a < 3; ++a) {
+    const int t = v[static_cast<std::size_t>(a)] >> shift_sclen_;  // floor: arithmetic shift
+    const int l = v[static_cast<std::size_t>(a)] & (sclen - 1);
+    int m = 0;
+    if (t >= 0 && t < n) m |= mask_bit(0);
+    if (l <= 1 && t - 1 >= 0 && t - 1 < n) m |= mask_bit(+1);         // high shell of the subcube below
+    if (l >= sclen - 2 && t + 1 >= 0 && t + 1 < n) m |= mask_bit(-1);  // low shell of the subcube above
+    masks[a] = m;
+    tsum += t;
+  }
+  const int residue = (((tsum - processor_) % geometry_.p) + geometry_.p) % geometry_.p;
+  const std::uint32_t index = static_cast<std::uint32_t>(masks[0] | masks[1] << 3 | masks[2] << 6) |
+                              static_cast<std::uint32_t>(sum_mask_of_residue_[static_cast<std::size_t>(residue)]) << 9;
+  return mapping_table_[index];
+}
+
+std::uint32_t AddressGenerator::address_of(const std::array<std::int32_t, 3>& v, int region) const {
+  const auto& o = region_offsets_[static_cast<std::size_t>(region)];
+  std::uint32_t s[3], ls[3];
+  for (int a = 0; a < 3; ++a) {
+    s[a] = static_cast<std::uint32_t>((v[static_cast<std::size_t>(a)] >> shift_sclen_) - o[static_cast<std::size_t>(a)]);
+    ls[a] = static_cast<std::uint32_t>((v[static_cast<std::size_t>(a)] & (geometry_.sclen - 1)) >> 1);
+  }
+  const std::uint32_t scl = (s[0] + (s[1] << shift_n_) + (s[2] << (2 * shift_n_))) >> shift_p_;
+  const std::uint32_t h = static_cast<std::uint32_t>(geometry_.half);
+  if (region == 0)  // own: scl . zls . yls . xls
+    return scl << (3 * shift_h_) | ls[2] << (2 * shift_h_) | ls[1] << shift_h_ | ls[0];
+  const int j = region - 1;
+  std::uint32_t offset;
+  if (j < 6) {
+    const int thin = j / 2;
+    const int u = thin == 0 ? 1 : 0, w = thin == 2 ? 1 : 2;
+    offset = static_cast<std::uint32_t>(j) * h * h + ls[w] * h + ls[u];
+  } else if (j < 18) {
+    const int e = j - 6;
+    offset = 6 * h * h + static_cast<std::uint32_t>(e) * h + ls[e / 4];
+  } else {
+    offset = 6 * h * h + 12 * h + static_cast<std::uint32_t>(j - 18);
+  }
+  return geometry_.replicated_base + scl * geometry_.replicated_words_per_subcube + offset;
+}
+
+bool AddressGenerator::sync_stop(std::uint64_t t) const {
+  if (!controller_.ray_active()) return false;
+  const std::uint32_t active = controller_.state().issued;
+  // The stage-2 register's out-of-subcube bit: the point now in stage 3.
+  if (t >= 2) {
+    const Slot& s = slot(t - (kOutOfSubcubeSeenAtStage - kStageIssue));
+    if (s.cv.valid() && s.cv.flag(ControlVector::kRay) && s.cv.gradient_point() == 0 && !s.own_point &&
+        s.seq == active)
+      return true;
+  }
+  // The VI's stop, for a point of the active ray that was in stage 13 two cycles ago.
+  constexpr int kStopAge = (kStageThreshold - kStageIssue) + kStopSignalRegisters;
+  if (stop_in_ && t >= kStopAge && slot(t - kStopAge).seq == active) return true;
+  return false;
+}
+
+IssueDecision AddressGenerator::stage1(std::uint64_t t, bool stop, const std::array<std::uint8_t, 3>& carries) {
+  const bool head = fifo_count_ > 0;
+  const IssueDecision d = controller_.step(head, head ? fifo_[static_cast<std::size_t>(fifo_head_)].op : Opcode::Reset, stop);
+  Slot& s = slot(t);
+  s.cv = d.cv;
+  if (!d.cv.valid()) return d;
+  if (d.pop) {
+    current_ = fifo_[static_cast<std::size_t>(fifo_head_)];
+    fifo_head_ = (fifo_head_ + 1) % kInstructionFifoDepth;
+    --fifo_count_;
+    point_ = current_.point_int;
+  }
+  if (d.new_point)  // integer parts plus the carries of the VI's fraction adders (3.5, 3.7)
+    for (int a = 0; a < 3; ++a)
+      point_[static_cast<std::size_t>(a)] = wrap_int(point_[static_cast<std::size_t>(a)] +
+                                                     current_.inc_int[static_cast<std::size_t>(a)] + carries[static_cast<std::size_t>(a)]);
+  s.seq = controller_.state().issued;
+  const ControlVector::Access acc = d.cv.access();
+  if (acc == ControlVector::kVoxelRead || acc == ControlVector::kVoxelWrite) {
+    s.base = current_.voxel;
+  } else {
+    s.base = point_;
+    const int g = d.cv.gradient_point();  // 1..6: x-, x+, y-, y+, z-, z+
+    if (g > 0) {
+      const std::size_t axis = static_cast<std::size_t>((g - 1) / 2);
+      s.base[axis] = wrap_int(s.base[axis] + ((g - 1) % 2 ? 1 : -1));
+    }
+  }
+  const int mux = (s.base[2] & 1) << 2 | (s.base[1] & 1) << 1 | (s.base[0] & 1);
+  s.cv.set(ControlVector::kMuxSelect, static_cast<std::uint32_t>(mux), 3);
+  for (int b = 0; b < kBankCount; ++b) {
+    const int corner = b ^ mux;  // bank b holds the octet corner with this offset
+    s.voxel[static_cast<std::size_t>(b)] = {s.base[0] + (corner & 1), s.base[1] + ((corner >> 1) & 1),
+                                            s.base[2] + ((corner >> 2) & 1)};
+  }
+  return d;
+}
+
+void AddressGenerator::stage2(std::uint64_t t) {
+  Slot& s = slot(t - (kStageMapping - kStageIssue));
+  if (!s.cv.valid()) return;
+  const ControlVector::Access acc = s.cv.access();
+  bool error = false;
+  s.own_point = false;
+  if (acc == ControlVector::kOctetRead) {
+    for (int b = 0; b < kBankCount; ++b) {
+      const int r = region_of(s.voxel[static_cast<std::size_t>(b)]);
+      s.region[static_cast<std::size_t>(b)] = static_cast<std::int8_t>(r);
+      error |= r < 0;
+    }
+    s.own_point = s.region[static_cast<std::size_t>(s.cv.mux_select())] == 0;
+  } else if (acc != ControlVector::kNoAccess) {
+    s.region.fill(-1);
+    const int b = s.cv.mux_select();
+    const auto& v = s.voxel[static_cast<std::size_t>(b)];
+    int r = region_of(v);
+    const bool inside = v[0] >= 0 && v[1] >= 0 && v[2] >= 0 && v[0] < geometry_.clen && v[1] < geometry_.clen &&
+                        v[2] < geometry_.clen;
+    if (acc == ControlVector::kVoxelWrite && !inside) r = -1;  // the zero border is never written
+    s.region[static_cast<std::size_t>(b)] = static_cast<std::int8_t>(r);
+    error = acc == ControlVector::kVoxelRead && r < 0;  // a store of a voxel not kept here is a no-op
+  }
+  s.cv.set_flag(ControlVector::kError, error);
+}
+
+MemoryCommand AddressGenerator::stage3(std::uint64_t t) {
+  MemoryCommand cmd;
+  if (t < kStageSelect - kStageIssue) return cmd;
+  Slot& s = slot(t - (kStageSelect - kStageIssue));
+  if (!s.cv.valid()) return cmd;
+  if (s.cv.flag(ControlVector::kFirst)) segment_ended_ = false;
+  if (segment_ended_) {  // points made after the end of the segment are nulled
+    s.cv.set_flag(ControlVector::kValid, false);
+    return cmd;
+  }
+  if (s.cv.flag(ControlVector::kRay) && s.cv.gradient_point() == 0 && !s.own_point) {
+    s.cv.set_flag(ControlVector::kEndOfSegment);
+    segment_ended_ = true;
+  }
+  if (s.cv.flag(ControlVector::kWithGradient)) {
+    const int g = s.cv.gradient_point();
+    if (g == 0) gradient_error_acc_ = false;
+    else gradient_error_acc_ |= s.cv.flag(ControlVector::kError);
+    if (g == kGradientAccesses - 1) s.cv.set_flag(ControlVector::kGradientError, gradient_error_acc_);
+  }
+  cmd.mux_select = static_cast<std::uint8_t>(s.cv.mux_select());
+  cmd.valid = true;
+  cmd.error = s.cv.flag(ControlVector::kError);
+  cmd.gradient_error = s.cv.flag(ControlVector::kGradientError);
+  cmd.end_of_segment = s.cv.flag(ControlVector::kEndOfSegment);
+  if (cmd.error || cmd.end_of_segment) return cmd;  // chip selects stay off
+  const ControlVector::Access acc = s.cv.access();
+  if (acc == ControlVector::kNoAccess) return cmd;
+  for (int b = 0; b < kBankCount; ++b) {
+    const int r = s.region[static_cast<std::size_t>(b)];
+    if (r < 0) continue;
+    cmd.cs |= static_cast<std::uint8_t>(1u << b);
+    cmd.address[static_cast<std::size_t>(b)] = address_of(s.voxel[static_cast<std::size_t>(b)], r);
+    if (acc == ControlVector::kVoxelWrite) {
+      if (s.cv.flag(ControlVector::kWriteValue)) cmd.we_value |= static_cast<std::uint8_t>(1u << b);
+      if (s.cv.flag(ControlVector::kWriteSegment)) cmd.we_segment |= static_cast<std::uint8_t>(1u << b);
+    }
+  }
+  return cmd;
+}
+
+}  // namespace div2a::vp

@@ -1,0 +1,97 @@
+// The address generator chip (paper 3.7): the scheduler and its controller copy, stage 1 (octet
+// coordinates, gradient points, the next ray point from integer parts plus the VI's carries),
+// stage 2 (the mapping table: own, which replicated subvolume, or not stored; the error bit) and
+// stage 3 (addresses, chip selects, write enables, the gradient error, the end of a segment).
+// It never calls the golden reference: the mapping is its own table, built from the rules of
+// docs/addressing.md.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <systemc>
+
+#include "common/config.hpp"
+#include "common/formats.hpp"
+#include "voxel_processor/chip_wires.hpp"
+#include "voxel_processor/controller.hpp"
+#include "voxel_processor/pipeline.hpp"
+
+namespace div2a::vp {
+
+// The operands the AG decodes from the port registers: opcode and integer parts.
+struct AgOperands {
+  Opcode op = Opcode::Reset;
+  std::array<std::int32_t, 3> voxel{};      // store / read
+  std::array<std::int32_t, 3> point_int{};  // integer part of the first point
+  std::array<std::int32_t, 3> inc_int{};    // integer part of the increment
+};
+
+class AddressGenerator : public sc_core::sc_module {
+ public:
+  AddressGenerator(sc_core::sc_module_name name, const Geometry& geometry, int processor);
+
+  // Instruction FIFO copy (the interface is distributed over the three chips, 3.2).
+  bool fifo_full() const { return fifo_count_ == kInstructionFifoDepth; }
+  int fifo_count() const { return fifo_count_; }
+  void push(const AgOperands& op);
+
+  // One pipeline cycle, in the order the top level calls them.
+  // The scheduler's synchronisation wire for this cycle, from registers only: the stage-2
+  // register's out-of-subcube bit of the active ray, or the VI's stop (registered at the input).
+  bool sync_stop(std::uint64_t t) const;
+  MemoryCommand stage3(std::uint64_t t);  // returns R3's inputs
+  void stage2(std::uint64_t t);
+  IssueDecision stage1(std::uint64_t t, bool sync_stop, const std::array<std::uint8_t, 3>& carries);
+  void clock_stop_input(bool vi_stop) { stop_in_ = vi_stop; }  // the AG's input register
+
+  Controller& controller() { return controller_; }
+  const Controller& controller() const { return controller_; }
+  const Geometry& geometry() const { return geometry_; }
+
+  // Explicit pins, for the pin report (their widths are in chip_wires.hpp).
+  struct PinGroup {
+    const char* name;
+    int count;
+  };
+  std::vector<PinGroup> pins() const;
+
+ private:
+  struct Slot {
+    ControlVector cv;
+    std::uint32_t seq = 0;  // instruction number (the scheduler's stop qualification)
+    std::array<std::int32_t, 3> base{};                 // access coordinates (integer)
+    std::array<std::array<std::int32_t, 3>, kBankCount> voxel{};  // the voxel each bank serves
+    std::array<std::int8_t, kBankCount> region{};       // -1 not stored, 0 own, 1..26 shell subvolume + 1
+    bool own_point = false;                             // the base voxel is in an own subcube
+  };
+  Slot& slot(std::uint64_t t) { return slots_[slot_of(t)]; }
+  const Slot& slot(std::uint64_t t) const { return slots_[slot_of(t)]; }
+  int region_of(const std::array<std::int32_t, 3>& v) const;
+  std::uint32_t address_of(const std::array<std::int32_t, 3>& v, int region) const;
+
+  Geometry geometry_;
+  int processor_;
+  int shift_sclen_ = 0, shift_n_ = 0, shift_p_ = 0, shift_h_ = 0;
+  // Stage 2's mapping table: index = allowed-offset masks of the three axes (3 bits each) and the
+  // mask of offset sums congruent to the needed residue (7 bits); value = region.
+  std::vector<std::int8_t> mapping_table_;
+  std::vector<std::uint8_t> sum_mask_of_residue_;  // residue mod p -> mask over offset sums -3..3
+  std::array<std::array<std::int8_t, 3>, 27> region_offsets_{};  // region -> (dx, dy, dz)
+
+  Controller controller_;
+  std::array<AgOperands, kInstructionFifoDepth> fifo_{};
+  int fifo_head_ = 0, fifo_count_ = 0;
+  std::array<Slot, kSlotRing> slots_{};
+
+  // Stage-1 registers: the current instruction's operands and ray point (integer parts).
+  AgOperands current_{};
+  std::array<std::int32_t, 3> point_{};
+  // Stage-3 state: the segment has ended; the gradient error accumulated over the points.
+  bool segment_ended_ = false;
+  bool gradient_error_acc_ = false;
+  bool stop_in_ = false;  // VI stop, registered at the AG's input
+};
+
+}  // namespace div2a::vp

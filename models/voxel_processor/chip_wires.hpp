@@ -1,0 +1,48 @@
+// The wires between the chips and the memory banks, with their widths (paper 3.2, 3.7). The
+// cycle loop passes these structs from chip to chip; the pin report counts them; the VCD writer
+// records them when tracing.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "common/formats.hpp"
+
+namespace div2a::vp {
+
+// Address generator -> (R3) -> memory banks and, beside them, the AG's stage-2/3 decisions for
+// the VI's and SI's copies of the control vector. These are the outputs of stage 3 (R3's inputs).
+struct MemoryCommand {
+  std::array<std::uint32_t, kBankCount> address{};  // kAddressPins each
+  std::uint8_t cs = 0;          // chip select, one per bank
+  std::uint8_t we_value = 0;    // write enable of the value part, one per bank
+  std::uint8_t we_segment = 0;  // write enable of the segment part, one per bank
+  // control wires to the VI and SI (their control-vector copies take them at stage 5)
+  std::uint8_t mux_select = 0;  // 3: parities of the octet base
+  bool valid = false;           // 1: the access is not nulled
+  bool error = false;           // 1: not stored
+  bool gradient_error = false;  // 1: a gradient point was not stored
+  bool end_of_segment = false;  // 1: first point outside the own subcubes
+};
+
+// The bank data bus: 12 value lines to the VI and 8 segment lines to the SI per bank, driven by
+// the banks on reads and by the VI (value) and SI (segment) on writes.
+struct BankData {
+  std::array<VoxelValue, kBankCount> value{};
+  std::array<SegmentNumber, kBankCount> segment{};
+};
+
+// Signal widths for the pin report (paper 3.2: 17 address lines per bank for 128K words; a
+// 256K-deep bank needs 18; the model uses log2(bank depth)).
+constexpr int kPortDataPins = 32;     // per port P0 / P1 (3.1)
+constexpr int kPortControlPins = 8;   // address and control lines per port (3.1)
+constexpr int kValuePins = 12;
+constexpr int kSegmentPins = 8;
+constexpr int kCarryPins = 3;         // VI -> AG, one per axis (3.5)
+constexpr int kStopPins = 1;          // VI -> AG: threshold exceeded / counter full
+constexpr int kSyncPins = 1;          // AG -> VI, SI: the ray leaves stage 1 (controller sync)
+constexpr int kHoldPins = 1;          // VI -> AG, SI: result FIFO full, hold the pipeline
+constexpr int kAgDecisionPins = 7;    // AG -> VI, SI: mux select 3, valid, error, gradient error, end
+constexpr int kStage13Pins = 2;       // VI -> SI: this access becomes an end record / is squashed
+
+}  // namespace div2a::vp

@@ -1,0 +1,135 @@
+#include "voxel_processor/segment_interpolator/segment_interpolator.hpp"
+
+namespace div2a::vp {
+
+SegmentInterpolator::SegmentInterpolator(sc_core::sc_module_name name) : sc_core::sc_module(name) {}
+
+std::vector<SegmentInterpolator::PinGroup> SegmentInterpolator::pins() const {
+  return {{"ports P0/P1 (data, address and control)", 2 * (kPortDataPins + kPortControlPins)},
+          {"bank segment lines (x8)", kBankCount * kSegmentPins},
+          {"controller sync from the AG", kSyncPins},
+          {"hold from the VI", kHoldPins},
+          {"stage-2/3 decisions from the AG", kAgDecisionPins},
+          {"stage-13 outcome from the VI", kStage13Pins},
+          {"clock, reset", 2}};
+}
+
+void SegmentInterpolator::push(const SiOperands& op) {
+  fifo_[static_cast<std::size_t>((fifo_head_ + fifo_count_) % kInstructionFifoDepth)] = op;
+  ++fifo_count_;
+}
+
+void SegmentInterpolator::flush_result() {
+  if (result_count_ == 0) return;
+  result_head_ = (result_head_ + 1) % kResultFifoDepth;
+  --result_count_;
+}
+
+IssueDecision SegmentInterpolator::stage1(std::uint64_t t, bool sync_stop) {
+  const bool head = fifo_count_ > 0;
+  const IssueDecision d = controller_.step(head, head ? fifo_[static_cast<std::size_t>(fifo_head_)].op : Opcode::Reset, sync_stop);
+  Slot& s = slot(t);
+  s.cv = d.cv;
+  if (!d.cv.valid()) return d;
+  if (d.pop) {
+    current_ = fifo_[static_cast<std::size_t>(fifo_head_)];
+    fifo_head_ = (fifo_head_ + 1) % kInstructionFifoDepth;
+    --fifo_count_;
+    frac_ = current_.frac;
+  }
+  if (d.new_point)  // the same fraction adders as the VI (3.6); the carries are the VI's to send
+    for (std::size_t a = 0; a < 3; ++a)
+      frac_[a] = static_cast<std::uint16_t>((static_cast<std::uint32_t>(frac_[a]) + current_.inc_frac[a]) & kFracMask);
+  const ControlVector::Access acc = d.cv.access();
+  if (acc == ControlVector::kVoxelRead || acc == ControlVector::kVoxelWrite) s.w = {0, 0, 0};
+  else s.w = frac_;
+  s.store_segment = current_.segment;
+  s.lut_index = current_.lut_index;
+  s.lut_in = current_.lut;
+  return d;
+}
+
+void SegmentInterpolator::memory_input(std::uint64_t t, const MemoryCommand& ag, const BankData& data) {
+  Slot& s = slot(t - (kStageMemory - kStageIssue));
+  if (!s.cv.valid()) return;
+  s.cv.set_flag(ControlVector::kValid, ag.valid);
+  s.cv.set_flag(ControlVector::kError, ag.error);
+  s.cv.set_flag(ControlVector::kGradientError, ag.gradient_error);
+  s.cv.set_flag(ControlVector::kEndOfSegment, ag.end_of_segment);
+  s.cv.set(ControlVector::kMuxSelect, ag.mux_select, 3);
+  s.bank = data.segment;
+}
+
+void SegmentInterpolator::stage_lut(Slot& s) {
+  const ControlVector& cv = s.cv;
+  if (cv.lut_op() == ControlVector::kLutWrite) {
+    lut_[s.lut_index] = s.lut_in;
+    return;
+  }
+  if (cv.lut_op() == ControlVector::kLutRead) {
+    s.record = SiRecord{s.lut_index, lut_[s.lut_index]};
+    return;
+  }
+  const auto acc = cv.access();
+  if (acc != ControlVector::kOctetRead && acc != ControlVector::kVoxelRead) return;
+  const bool error = cv.flag(ControlVector::kError);
+  const SiRecord here = error ? SiRecord{} : SiRecord{s.segment, lut_[s.segment]};
+  if (cv.flag(ControlVector::kWithGradient)) {
+    const int g = cv.gradient_point();
+    if (g == 0) {
+      centre_ = here;
+      centre_error_ = error;
+    } else if (g == kGradientAccesses - 1) {
+      s.record = centre_error_ ? SiRecord{} : centre_;
+    }
+    return;
+  }
+  s.record = here;
+}
+
+void SegmentInterpolator::back_end(std::uint64_t t, const Stage13Outcome& vi_outcome) {
+  // Stage 38: the FIFO write, in step with the VI's.
+  if (t >= kStageFifoWrite - kStageIssue) {
+    Slot& w = slot(t - (kStageFifoWrite - kStageIssue));
+    if (w.cv.valid() && w.cv.flag(ControlVector::kRecord) && !w.cv.flag(ControlVector::kSquash)) {
+      results_[static_cast<std::size_t>((result_head_ + result_count_) % kResultFifoDepth)] = w.record;
+      ++result_count_;
+    }
+  }
+  // Stage 14: the VI's stage-13 decision joins this chip's control vector (registered wire).
+  if (t >= kStageThreshold) {
+    Slot& s = slot(t - kStageThreshold);
+    if (s.cv.valid()) {
+      if (vi_outcome.squash) s.cv.set_flag(ControlVector::kSquash);
+      if (vi_outcome.becomes_end) {
+        s.cv.set_flag(ControlVector::kRecord);
+        s.record = SiRecord{};
+      }
+      // An end found by the AG: the end record has no SI data.
+      if (s.cv.flag(ControlVector::kRay) && s.cv.flag(ControlVector::kEndOfSegment)) {
+        s.cv.set_flag(ControlVector::kRecord);
+        s.record = SiRecord{};
+      }
+    }
+  }
+  if (t >= kStageLut - kStageIssue) {
+    Slot& s = slot(t - (kStageLut - kStageIssue));
+    if (s.cv.valid()) stage_lut(s);
+  }
+  if (t >= kStageSiNearest - kStageIssue) {  // nearest voxel from the weights' top bits
+    Slot& s = slot(t - (kStageSiNearest - kStageIssue));
+    if (s.cv.valid()) {
+      const int d = (s.w[2] >= kNearestHalf) << 2 | (s.w[1] >= kNearestHalf) << 1 | (s.w[0] >= kNearestHalf);
+      s.segment = s.octet[static_cast<std::size_t>(d)];
+    }
+  }
+  if (t >= kStageSiMux - kStageIssue) {
+    Slot& s = slot(t - (kStageSiMux - kStageIssue));
+    if (s.cv.valid()) {
+      const int mux = s.cv.mux_select();
+      for (int d = 0; d < 8; ++d) s.octet[static_cast<std::size_t>(d)] = s.bank[static_cast<std::size_t>(d ^ mux)];
+    }
+  }
+}
+
+}  // namespace div2a::vp

@@ -1,0 +1,90 @@
+// The segment interpolator chip (paper 3.6): its controller copy and instruction FIFO copy, the
+// same fraction adders as the VI, the nearest-neighbour selection (multiplexor and selection,
+// stages 5-6), the on-chip lookup table (stage 7, loaded and read back by instructions), and the
+// SI half of the result FIFOs.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <systemc>
+
+#include "common/formats.hpp"
+#include "voxel_processor/chip_wires.hpp"
+#include "voxel_processor/controller.hpp"
+#include "voxel_processor/pipeline.hpp"
+#include "voxel_processor/voxel_interpolator/voxel_interpolator.hpp"
+
+namespace div2a::vp {
+
+struct SiOperands {
+  Opcode op = Opcode::Reset;
+  std::array<std::uint16_t, 3> frac{};
+  std::array<std::uint16_t, 3> inc_frac{};
+  SegmentNumber segment = 0;  // store segment / both
+  std::uint8_t lut_index = 0;
+  LutEntry lut;               // lookup-table write
+};
+
+struct SiRecord {
+  SegmentNumber segment = 0;
+  LutEntry lut;
+};
+
+class SegmentInterpolator : public sc_core::sc_module {
+ public:
+  explicit SegmentInterpolator(sc_core::sc_module_name name);
+
+  bool fifo_full() const { return fifo_count_ == kInstructionFifoDepth; }
+  void push(const SiOperands& op);
+
+  void back_end(std::uint64_t t, const Stage13Outcome& vi_outcome);
+  void memory_input(std::uint64_t t, const MemoryCommand& ag, const BankData& data);
+  IssueDecision stage1(std::uint64_t t, bool sync_stop);
+  SegmentNumber store_segment(std::uint64_t t) const { return slot(t - (kStageMemory - kStageIssue)).store_segment; }
+
+  int result_count() const { return result_count_; }
+  const SiRecord& result_head() const { return results_[static_cast<std::size_t>(result_head_)]; }
+  void flush_result();
+
+  Controller& controller() { return controller_; }
+  const Controller& controller() const { return controller_; }
+  const std::array<LutEntry, kSegmentCount>& lut() const { return lut_; }
+
+  struct PinGroup {
+    const char* name;
+    int count;
+  };
+  std::vector<PinGroup> pins() const;
+
+ private:
+  struct Slot {
+    ControlVector cv;
+    std::array<std::uint16_t, 3> w{};
+    SegmentNumber store_segment = 0;
+    std::uint8_t lut_index = 0;
+    LutEntry lut_in;
+    std::array<SegmentNumber, kBankCount> bank{};
+    std::array<SegmentNumber, 8> octet{};
+    SegmentNumber segment = 0;
+    SiRecord record;
+  };
+  Slot& slot(std::uint64_t t) { return slots_[slot_of(t)]; }
+  const Slot& slot(std::uint64_t t) const { return slots_[slot_of(t)]; }
+  void stage_lut(Slot& s);
+
+  Controller controller_;
+  std::array<SiOperands, kInstructionFifoDepth> fifo_{};
+  int fifo_head_ = 0, fifo_count_ = 0;
+  std::array<Slot, kSlotRing> slots_{};
+  SiOperands current_{};
+  std::array<std::uint16_t, 3> frac_{};
+  std::array<LutEntry, kSegmentCount> lut_{};
+  SiRecord centre_{};          // the gradient centre's segment and entry, for the 7th access
+  bool centre_error_ = false;
+  std::array<SiRecord, kResultFifoDepth> results_{};
+  int result_head_ = 0, result_count_ = 0;
+};
+
+}  // namespace div2a::vp

@@ -1,0 +1,292 @@
+#include "voxel_processor/voxel_interpolator/voxel_interpolator.hpp"
+
+namespace div2a::vp {
+
+namespace {
+// One lerp's second half: a + round_half_up(product / 4096) (docs/arithmetic.md).
+std::int32_t lerp_sum(std::int32_t a, std::int32_t product) { return a + ((product + kLerpRound) >> kWeightBits); }
+}  // namespace
+
+VoxelInterpolator::VoxelInterpolator(sc_core::sc_module_name name) : sc_core::sc_module(name) {}
+
+std::vector<VoxelInterpolator::PinGroup> VoxelInterpolator::pins() const {
+  return {{"ports P0/P1 (data, address and control)", 2 * (kPortDataPins + kPortControlPins)},
+          {"bank value lines (x8)", kBankCount * kValuePins},
+          {"carries to the AG", kCarryPins},
+          {"stop to the AG", kStopPins},
+          {"controller sync from the AG", kSyncPins},
+          {"hold to the AG and SI", kHoldPins},
+          {"stage-2/3 decisions from the AG", kAgDecisionPins},
+          {"stage-13 outcome to the SI", kStage13Pins},
+          {"clock, reset", 2}};
+}
+
+void VoxelInterpolator::push(const ViOperands& op) {
+  fifo_[static_cast<std::size_t>((fifo_head_ + fifo_count_) % kInstructionFifoDepth)] = op;
+  ++fifo_count_;
+}
+
+void VoxelInterpolator::flush_result() {
+  if (result_count_ == 0) return;
+  result_head_ = (result_head_ + 1) % kResultFifoDepth;
+  --result_count_;
+}
+
+bool VoxelInterpolator::hold(std::uint64_t t) const {
+  if (result_count_ < kResultFifoDepth || t < kStageFifoWrite - kStageIssue) return false;
+  const Slot& s = slot(t - (kStageFifoWrite - kStageIssue));
+  return s.cv.valid() && s.cv.flag(ControlVector::kRecord) && !s.cv.flag(ControlVector::kSquash);
+}
+
+IssueDecision VoxelInterpolator::stage1(std::uint64_t t, bool sync_stop, std::array<std::uint8_t, 3>& carries) {
+  carries = {0, 0, 0};
+  const bool head = fifo_count_ > 0;
+  const IssueDecision d = controller_.step(head, head ? fifo_[static_cast<std::size_t>(fifo_head_)].op : Opcode::Reset, sync_stop);
+  Slot& s = slot(t);
+  s.cv = d.cv;
+  s.gradient = false;
+  if (!d.cv.valid()) return d;
+  if (d.pop) {
+    current_ = fifo_[static_cast<std::size_t>(fifo_head_)];
+    fifo_head_ = (fifo_head_ + 1) % kInstructionFifoDepth;
+    --fifo_count_;
+    frac_ = current_.frac;
+  }
+  if (d.new_point)  // the fraction adders: the sum's 12 bits stay here, the carry goes to the AG
+    for (std::size_t a = 0; a < 3; ++a) {
+      const std::uint32_t sum = static_cast<std::uint32_t>(frac_[a]) + current_.inc_frac[a];
+      carries[a] = static_cast<std::uint8_t>(sum >> kCoordFracBits);
+      frac_[a] = static_cast<std::uint16_t>(sum & kFracMask);
+    }
+  const ControlVector::Access acc = d.cv.access();
+  if (acc == ControlVector::kVoxelRead || acc == ControlVector::kVoxelWrite) s.w = {0, 0, 0};
+  else s.w = frac_;
+  s.store_value = current_.value;
+  return d;
+}
+
+void VoxelInterpolator::memory_input(std::uint64_t t, const MemoryCommand& ag, const BankData& data) {
+  Slot& s = slot(t - (kStageMemory - kStageIssue));
+  if (!s.cv.valid()) return;
+  // The AG's decisions join this chip's copy of the control vector at its input register.
+  s.cv.set_flag(ControlVector::kValid, ag.valid);
+  s.cv.set_flag(ControlVector::kError, ag.error);
+  s.cv.set_flag(ControlVector::kGradientError, ag.gradient_error);
+  s.cv.set_flag(ControlVector::kEndOfSegment, ag.end_of_segment);
+  s.cv.set(ControlVector::kMuxSelect, ag.mux_select, 3);
+  s.bank = data.value;
+}
+
+void VoxelInterpolator::end_record(Slot& s, std::uint8_t flags, VoxelValue value, bool stop) {
+  s.cv.set_flag(ControlVector::kRecord);
+  s.record = ViRecord{};
+  s.record.flags = static_cast<std::uint8_t>(kFlagEndOfSegment | flags);
+  s.record.value = value;
+  s.record.count = static_cast<std::uint16_t>(counter_);
+  if (stop) {
+    stop_next_ = true;
+    squashing_ = true;
+    outcome_next_.becomes_end = true;
+  }
+}
+
+void VoxelInterpolator::stage13(Slot& s) {
+  const ControlVector& cv = s.cv;
+  if (cv.flag(ControlVector::kFirst)) {
+    squashing_ = false;
+    if (cv.flag(ControlVector::kRay)) counter_ = 0;
+  }
+  if (squashing_) {
+    s.cv.set_flag(ControlVector::kSquash);
+    outcome_next_.squash = true;
+    return;
+  }
+  if (cv.flag(ControlVector::kLoadThreshold)) threshold_ = static_cast<VoxelValue>(s.store_value & kValueMax);
+  if (cv.flag(ControlVector::kReset)) {
+    threshold_ = kValueMax;
+    counter_ = 0;
+  }
+  const bool error = cv.flag(ControlVector::kError);
+  const int g = cv.gradient_point();
+  if (cv.flag(ControlVector::kRay)) {
+    if (cv.flag(ControlVector::kEndOfSegment)) {  // the AG found the segment's end (3.7)
+      end_record(s, 0, 0, false);
+      return;
+    }
+    if (g == 0) {
+      if (counter_ == kMaxSegmentPoints) {  // the 16-bit counter is full: end the segment
+        end_record(s, kFlagCountLimit, 0, true);
+        return;
+      }
+      ++counter_;
+      if (cv.flag(ControlVector::kSearch)) {
+        if (s.value > threshold_) end_record(s, kFlagThresholdExceeded, s.value, true);
+        return;
+      }
+    }
+  }
+  if (cv.flag(ControlVector::kWithGradient)) {
+    if (g == 0) {
+      centre_value_ = s.value;
+      centre_error_ = error;
+      centre_count_ = static_cast<std::uint16_t>(cv.flag(ControlVector::kRay) ? counter_ : 0);
+      return;
+    }
+    samples_[static_cast<std::size_t>(g - 1)] = s.value;
+    if (g < kGradientAccesses - 1) return;
+    s.record = ViRecord{};
+    s.record.count = centre_count_;
+    if (centre_error_) {
+      s.record.flags = kFlagError | kFlagGradientInvalid;
+    } else {
+      s.record.value = centre_value_;
+      if (cv.flag(ControlVector::kGradientError)) s.record.flags = kFlagGradientInvalid;
+      else {
+        s.gradient = true;
+        s.samples = samples_;
+      }
+    }
+    return;
+  }
+  if (!cv.flag(ControlVector::kRecord)) return;
+  s.record = ViRecord{};
+  if (cv.lut_op() != ControlVector::kNoLut) return;  // the SI's record: the VI half is empty
+  if (error) {
+    s.record.flags = kFlagError;
+    return;
+  }
+  s.record.value = s.value;
+  if (cv.flag(ControlVector::kRay)) s.record.count = static_cast<std::uint16_t>(counter_);
+}
+
+void VoxelInterpolator::gradient_stage(int k, Slot& s) {
+  switch (k) {
+    case 1:  // differences G(+1) - G(-1)
+      for (std::size_t a = 0; a < 3; ++a)
+        s.diff[a] = static_cast<std::int32_t>(s.samples[2 * a + 1]) - static_cast<std::int32_t>(s.samples[2 * a]);
+      return;
+    case 2:
+      for (std::size_t a = 0; a < 3; ++a) s.square[a] = static_cast<std::uint32_t>(s.diff[a] * s.diff[a]);
+      return;
+    case 3:
+      s.sum = s.square[0] + s.square[1] + s.square[2];
+      return;
+    case 4: {  // normalising shift into [1/4, 1), then x0 = u + 1/4, y0 = u - 1/4
+      s.k = 0;
+      while (s.k < 14 && (static_cast<std::uint64_t>(1) << (2 * s.k)) <= s.sum) ++s.k;
+      const std::int64_t u = static_cast<std::int64_t>(s.sum) << (kCordicFracBits - 2 * s.k);
+      const std::int64_t quarter = static_cast<std::int64_t>(1) << (kCordicFracBits - 2);
+      s.cx = u + quarter;
+      s.cy = u - quarter;
+      return;
+    }
+    case 16: {  // gain compensation, shift back, round half up
+      if (s.sum == 0) {
+        s.length = 0;
+        return;
+      }
+      const int shift = kCordicFracBits + kCordicGainFracBits - s.k;
+      const std::int64_t scaled = s.cx * static_cast<std::int64_t>(kCordicGainInverse);
+      s.length = static_cast<std::uint16_t>((scaled + (static_cast<std::int64_t>(1) << (shift - 1))) >> shift);
+      return;
+    }
+    default: {  // stages 5..15: two hyperbolic CORDIC iterations each
+      const std::size_t first = static_cast<std::size_t>(2 * (k - 5));
+      for (std::size_t it = first; it < first + 2; ++it) {
+        const int i = kCordicSchedule[it];
+        const std::int64_t xs = s.cx >> i, ys = s.cy >> i;
+        if (s.cy >= 0) {
+          s.cx -= ys;
+          s.cy -= xs;
+        } else {
+          s.cx += ys;
+          s.cy += xs;
+        }
+      }
+      return;
+    }
+  }
+}
+
+void VoxelInterpolator::normalization_stage(int k, Slot& s) {
+  const std::uint32_t len = s.length;
+  if (k == 1) {  // magnitudes and the saturation test: |g| >= L would need a 17th quotient bit
+    for (std::size_t a = 0; a < 3; ++a) {
+      const std::uint32_t m = static_cast<std::uint32_t>(s.diff[a] < 0 ? -s.diff[a] : s.diff[a]);
+      s.sat[a] = len != 0 && m >= len;
+      s.rem[a] = s.sat[a] ? 0 : m;
+      s.quot[a] = 0;
+    }
+    return;
+  }
+  if (len == 0) return;
+  for (std::size_t a = 0; a < 3; ++a)  // restoring division, two quotient bits per stage
+    for (int b = 0; b < 2; ++b) {
+      s.rem[a] <<= 1;
+      s.quot[a] <<= 1;
+      if (s.rem[a] >= len) {
+        s.rem[a] -= len;
+        s.quot[a] |= 1;
+      }
+    }
+  if (k < kNormalizationStages) return;
+  for (std::size_t a = 0; a < 3; ++a) {  // round half up, saturate, sign
+    std::uint32_t mag = len == 0 ? 0 : s.sat[a] ? kNormalMagnitudeMax : (s.quot[a] + 1) >> 1;
+    if (mag > static_cast<std::uint32_t>(kNormalMagnitudeMax)) mag = kNormalMagnitudeMax;
+    const std::int32_t v = static_cast<std::int32_t>(mag);
+    s.record.normal[a] = static_cast<std::int16_t>(s.diff[a] < 0 ? -v : v);
+  }
+  s.record.length = s.length;
+}
+
+void VoxelInterpolator::back_end(std::uint64_t t) {
+  stop_next_ = false;
+  outcome_next_ = Stage13Outcome{};
+  // Stage 38: the result FIFO write (the normalization unit's last stage works first).
+  if (t >= kStageFifoWrite - kStageIssue) {
+    for (int k = kNormalizationStages; k >= 1; --k) {
+      const int stage = kStageNormalizationFirst + k - 1;
+      Slot& s = slot(t - static_cast<std::uint64_t>(stage - kStageIssue));
+      if (s.gradient && s.cv.valid()) normalization_stage(k, s);
+    }
+    Slot& w = slot(t - (kStageFifoWrite - kStageIssue));
+    if (w.cv.valid() && w.cv.flag(ControlVector::kRecord) && !w.cv.flag(ControlVector::kSquash)) {
+      results_[static_cast<std::size_t>((result_head_ + result_count_) % kResultFifoDepth)] = w.record;
+      ++result_count_;
+    }
+  }
+  for (int k = kGradientStages; k >= 1; --k) {
+    const int stage = kStageGradientFirst + k - 1;
+    if (t < static_cast<std::uint64_t>(stage - kStageIssue)) continue;
+    Slot& s = slot(t - static_cast<std::uint64_t>(stage - kStageIssue));
+    if (s.gradient && s.cv.valid()) gradient_stage(k, s);
+  }
+  if (t >= kStageThreshold - kStageIssue) {
+    Slot& s = slot(t - (kStageThreshold - kStageIssue));
+    if (s.cv.valid()) stage13(s);
+  }
+  // Stages 12..5: the interpolation tree, from its output back to the multiplexor.
+  auto at = [&](int stage) -> Slot* {
+    if (t < static_cast<std::uint64_t>(stage - kStageIssue)) return nullptr;
+    Slot& s = slot(t - static_cast<std::uint64_t>(stage - kStageIssue));
+    const auto acc = s.cv.access();
+    return s.cv.valid() && (acc == ControlVector::kOctetRead || acc == ControlVector::kVoxelRead) ? &s : nullptr;
+  };
+  if (Slot* s = at(kStageTreeOut)) s->value = static_cast<VoxelValue>(s->z);
+  if (Slot* s = at(kStageLerpZ + 1)) s->z = lerp_sum(s->y[0], s->z);
+  if (Slot* s = at(kStageLerpZ)) s->z = (s->y[1] - s->y[0]) * s->w[2];
+  if (Slot* s = at(kStageLerpY + 1))
+    for (std::size_t i = 0; i < 2; ++i) s->y[i] = lerp_sum(s->x[2 * i], s->y[i]);
+  if (Slot* s = at(kStageLerpY))
+    for (std::size_t i = 0; i < 2; ++i) s->y[i] = (s->x[2 * i + 1] - s->x[2 * i]) * s->w[1];
+  if (Slot* s = at(kStageLerpX + 1))
+    for (std::size_t j = 0; j < 4; ++j) s->x[j] = lerp_sum(s->octet[2 * j], s->x[j]);
+  if (Slot* s = at(kStageLerpX))
+    for (std::size_t j = 0; j < 4; ++j) s->x[j] = (s->octet[2 * j + 1] - s->octet[2 * j]) * s->w[0];
+  if (Slot* s = at(kStageMux)) {  // corner d is in bank d xor (base parities)
+    const int mux = s->cv.mux_select();
+    for (int d = 0; d < 8; ++d) s->octet[static_cast<std::size_t>(d)] = s->bank[static_cast<std::size_t>(d ^ mux)];
+  }
+}
+
+}  // namespace div2a::vp

@@ -1,0 +1,136 @@
+// The voxel interpolator chip (paper 3.5): its controller copy and instruction FIFO copy; the
+// fraction adders of the ray points (carries to the AG); the multiplexor and interpolation tree
+// (stages 5-12); the threshold register, comparator, point counter and stop signal (stage 13);
+// the gradient unit (16 stages, CORDIC steps as stages) and the normalization unit (9 stages);
+// the VI half of the result FIFOs. Written from docs/arithmetic.md; it never calls the golden
+// reference.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <systemc>
+
+#include "common/formats.hpp"
+#include "voxel_processor/chip_wires.hpp"
+#include "voxel_processor/controller.hpp"
+#include "voxel_processor/pipeline.hpp"
+
+namespace div2a::vp {
+
+struct ViOperands {
+  Opcode op = Opcode::Reset;
+  std::array<std::uint16_t, 3> frac{};      // fractions of the first point: the weights
+  std::array<std::uint16_t, 3> inc_frac{};  // fractions of the increment
+  VoxelValue value = 0;                     // store value / load threshold
+};
+
+// The VI half of a result FIFO entry.
+struct ViRecord {
+  VoxelValue value = 0;
+  std::array<std::int16_t, 3> normal{};
+  std::uint16_t length = 0;
+  std::uint16_t count = 0;
+  std::uint8_t flags = 0;
+};
+
+// The VI's stage-13 decision for the SI's copy of the control vector (registered wire).
+struct Stage13Outcome {
+  bool becomes_end = false;  // the access carries an end record (threshold exceeded, counter full)
+  bool squash = false;       // a superfluous point after a stop
+};
+
+class VoxelInterpolator : public sc_core::sc_module {
+ public:
+  explicit VoxelInterpolator(sc_core::sc_module_name name);
+
+  bool fifo_full() const { return fifo_count_ == kInstructionFifoDepth; }
+  void push(const ViOperands& op);
+
+  // Per cycle (see VoxelProcessor::step for the order).
+  bool hold(std::uint64_t t) const;               // result FIFO full and a record waiting
+  void back_end(std::uint64_t t);                 // stages 38..5, FIFO write
+  void memory_input(std::uint64_t t, const MemoryCommand& ag, const BankData& data);  // R4
+  IssueDecision stage1(std::uint64_t t, bool sync_stop, std::array<std::uint8_t, 3>& carries);
+  void clock_outputs() {  // end of cycle: the output registers take their new values
+    stop_out_ = stop_next_;
+    outcome_out_ = outcome_next_;
+  }
+  bool stop_out() const { return stop_out_; }
+  const Stage13Outcome& outcome_out() const { return outcome_out_; }
+  // Data the VI drives on the bank value lines for a store (stage 4).
+  VoxelValue store_value(std::uint64_t t) const { return slot(t - (kStageMemory - kStageIssue)).store_value; }
+
+  // Result FIFO (VI half).
+  int result_count() const { return result_count_; }
+  const ViRecord& result_head() const { return results_[static_cast<std::size_t>(result_head_)]; }
+  void flush_result();
+
+  Controller& controller() { return controller_; }
+  const Controller& controller() const { return controller_; }
+  VoxelValue threshold() const { return threshold_; }
+
+  struct PinGroup {
+    const char* name;
+    int count;
+  };
+  std::vector<PinGroup> pins() const;
+
+ private:
+  struct Slot {
+    ControlVector cv;
+    std::array<std::uint16_t, 3> w{};  // interpolation weights
+    VoxelValue store_value = 0;
+    std::array<VoxelValue, kBankCount> bank{};  // R4: the bank value lines
+    std::array<std::int32_t, 8> octet{};        // after the multiplexor, corner dz.dy.dx
+    std::array<std::int32_t, 4> x{};            // x lerps: products, then values
+    std::array<std::int32_t, 2> y{};
+    std::int32_t z = 0;
+    VoxelValue value = 0;
+    ViRecord record;
+    bool gradient = false;  // this access launches a gradient
+    // gradient unit registers
+    std::array<VoxelValue, 6> samples{};
+    std::array<std::int32_t, 3> diff{};
+    std::array<std::uint32_t, 3> square{};
+    std::uint32_t sum = 0;
+    int k = 0;
+    std::int64_t cx = 0, cy = 0;
+    std::uint16_t length = 0;
+    // normalization unit registers
+    std::array<std::uint32_t, 3> rem{}, quot{};
+    std::array<bool, 3> sat{};
+  };
+  Slot& slot(std::uint64_t t) { return slots_[slot_of(t)]; }
+  const Slot& slot(std::uint64_t t) const { return slots_[slot_of(t)]; }
+  void stage13(Slot& s);
+  void gradient_stage(int k, Slot& s);       // k = 1..16
+  void normalization_stage(int k, Slot& s);  // k = 1..9
+  void end_record(Slot& s, std::uint8_t flags, VoxelValue value, bool stop);
+
+  Controller controller_;
+  std::array<ViOperands, kInstructionFifoDepth> fifo_{};
+  int fifo_head_ = 0, fifo_count_ = 0;
+  std::array<Slot, kSlotRing> slots_{};
+
+  // stage 1: the fraction registers of the current point
+  ViOperands current_{};
+  std::array<std::uint16_t, 3> frac_{};
+  // stage 13: threshold register, point counter, the superfluous-point state, gradient capture
+  VoxelValue threshold_ = kValueMax;
+  std::uint32_t counter_ = 0;
+  bool squashing_ = false;
+  VoxelValue centre_value_ = 0;
+  bool centre_error_ = false;
+  std::uint16_t centre_count_ = 0;
+  std::array<VoxelValue, 6> samples_{};
+  // output registers
+  bool stop_out_ = false, stop_next_ = false;
+  Stage13Outcome outcome_out_{}, outcome_next_{};
+  // result FIFO, VI half
+  std::array<ViRecord, kResultFifoDepth> results_{};
+  int result_head_ = 0, result_count_ = 0;
+};
+
+}  // namespace div2a::vp

@@ -1,0 +1,322 @@
+#include "voxel_processor/voxel_processor.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "voxel_processor/processor_interface/register_map.hpp"
+
+namespace div2a::vp {
+
+namespace {
+const Geometry& checked(const Geometry& g, const VoxelProcessorParams& p) {
+  if (p.processor < 0 || p.processor >= g.p)
+    throw ConfigError("processor", "must be from 0 to p-1 = " + std::to_string(g.p - 1) + " (got " +
+                                       std::to_string(p.processor) + ")");
+  if (!(p.clock_period_ns > 0) || p.clock_period_ns > 1e6)
+    throw ConfigError("clock_period_ns", "must be above 0 and at most 1e6 ns (got " + std::to_string(p.clock_period_ns) + ")");
+  // The memory is one pipeline stage (3.3): its access must fit in a clock period. The full
+  // figure 3.7 / 3.8 path (register delay, pins, set-up, skew) is the timing model's.
+  if (!(p.sram_access_ns > 0) || p.sram_access_ns >= p.clock_period_ns) {
+    std::ostringstream s;
+    s << "must be above 0 and below the clock period " << p.clock_period_ns << " ns (got " << p.sram_access_ns << ")";
+    throw ConfigError("sram_access_ns", s.str());
+  }
+  return g;
+}
+}  // namespace
+
+VoxelProcessor::VoxelProcessor(sc_core::sc_module_name name, const VoxelProcessorParams& params)
+    : sc_core::sc_module(name),
+      tSocketP0("tSocketP0"),
+      tSocketP1("tSocketP1"),
+      params_(params),
+      geometry_(checked(make_geometry(params.memory), params)),
+      ag_("address_generator", geometry_, params.processor),
+      vi_("voxel_interpolator"),
+      si_("segment_interpolator"),
+      r3_("r3", params.r3) {
+  for (int b = 0; b < kBankCount; ++b)
+    banks_.push_back(std::make_unique<SramBank>(("bank" + std::to_string(b)).c_str(), geometry_.bank_depth,
+                                                params.sram_access_ns));
+  tSocketP0.register_b_transport(this, &VoxelProcessor::b_transport);
+  tSocketP1.register_b_transport(this, &VoxelProcessor::b_transport);
+}
+
+bool VoxelProcessor::push(const Instruction& in) {
+  if (in.op == Opcode::FifoClock) {
+    flush();
+    return true;
+  }
+  if (ag_.fifo_full()) return false;
+  // The interface is distributed over the chips (3.2): each latches the operand fields it uses.
+  const FixedPoint3 p{wrap_coord(in.point.x), wrap_coord(in.point.y), wrap_coord(in.point.z)};
+  const FixedPoint3 d{wrap_coord(in.increment.x), wrap_coord(in.increment.y), wrap_coord(in.increment.z)};
+  auto wrap11 = [](std::int32_t v) {
+    return static_cast<std::int32_t>(((static_cast<std::uint32_t>(v) - static_cast<std::uint32_t>(kCoordIntMin)) &
+                                      ((1u << kCoordIntBits) - 1))) + kCoordIntMin;
+  };
+  AgOperands a;
+  a.op = in.op;
+  a.voxel = {wrap11(in.voxel.x), wrap11(in.voxel.y), wrap11(in.voxel.z)};
+  a.point_int = {coord_int(p.x), coord_int(p.y), coord_int(p.z)};
+  a.inc_int = {coord_int(d.x), coord_int(d.y), coord_int(d.z)};
+  ViOperands v;
+  v.op = in.op;
+  v.frac = {static_cast<std::uint16_t>(coord_frac(p.x)), static_cast<std::uint16_t>(coord_frac(p.y)),
+            static_cast<std::uint16_t>(coord_frac(p.z))};
+  v.inc_frac = {static_cast<std::uint16_t>(coord_frac(d.x)), static_cast<std::uint16_t>(coord_frac(d.y)),
+                static_cast<std::uint16_t>(coord_frac(d.z))};
+  v.value = static_cast<VoxelValue>(in.value & kValueMax);
+  SiOperands s;
+  s.op = in.op;
+  s.frac = v.frac;
+  s.inc_frac = v.inc_frac;
+  s.segment = in.segment;
+  s.lut_index = in.lut_index;
+  s.lut = in.lut;
+  ag_.push(a);
+  vi_.push(v);
+  si_.push(s);
+  return true;
+}
+
+ResultRecord VoxelProcessor::result_head() const {
+  ResultRecord r;
+  if (vi_.result_count() == 0) return r;
+  const ViRecord& v = vi_.result_head();
+  const SiRecord& s = si_.result_head();
+  r.value = v.value;
+  r.normal = v.normal;
+  r.length = v.length;
+  r.count = v.count;
+  r.flags = v.flags;
+  r.segment = s.segment;
+  r.lut = s.lut;
+  return r;
+}
+
+bool VoxelProcessor::flush() {
+  if (vi_.result_count() == 0) return false;
+  vi_.flush_result();
+  si_.flush_result();
+  return true;
+}
+
+bool VoxelProcessor::idle() const {
+  return ag_.fifo_count() == 0 && !ag_.controller().state().busy &&
+         (!ever_issued_ || t_ > last_access_t_ + kStageFifoWrite);
+}
+
+void VoxelProcessor::inject_controller_upset(int chip, std::uint64_t at, int bit) { upset_ = Upset{chip, at, bit}; }
+
+void VoxelProcessor::step() {
+  if (upset_ && upset_->at == cycle_) {  // a single-event upset in one controller copy
+    Controller& c = upset_->chip == 0 ? ag_.controller() : upset_->chip == 1 ? vi_.controller() : si_.controller();
+    ControllerState& s = c.state_for_fault_injection();
+    const int b = upset_->bit % 5;  // which field of the state
+    if (b == 0) s.busy ^= 1u;
+    else if (b == 1) s.op ^= 1u;
+    else if (b == 2) s.phase ^= 1u;
+    else if (b == 3) s.tag ^= 1u;
+    else s.issued ^= 1u;
+    upset_.reset();
+  }
+  ++cycle_;
+  if (vi_.hold(t_)) {  // the result FIFO is full and a record waits: every stage holds (docs)
+    ++hold_cycles_;
+    return;
+  }
+  const std::uint64_t t = t_;
+  const bool sync_stop = ag_.sync_stop(t);
+  const bool vi_stop = vi_.stop_out();
+  const Stage13Outcome outcome = vi_.outcome_out();
+  // Back to front, so that each stage reads what the stage before it held at the clock edge.
+  vi_.back_end(t);
+  si_.back_end(t, outcome);
+  if (t >= kStageMemory - kStageIssue) {
+    const MemoryCommand& cmd = r3_.q();
+    BankData data;
+    const VoxelValue wv = vi_.store_value(t);
+    const SegmentNumber ws = si_.store_segment(t);
+    if (cmd.cs)
+      for (int b = 0; b < kBankCount; ++b)
+        banks_[static_cast<std::size_t>(b)]->access(cmd.address[static_cast<std::size_t>(b)], (cmd.cs >> b) & 1,
+                                                    (cmd.we_value >> b) & 1, (cmd.we_segment >> b) & 1, wv, ws,
+                                                    data.value[static_cast<std::size_t>(b)],
+                                                    data.segment[static_cast<std::size_t>(b)]);
+    vi_.memory_input(t, cmd, data);
+    si_.memory_input(t, cmd, data);
+  }
+  r3_.clock(ag_.stage3(t));
+  ag_.stage2(t);
+  std::array<std::uint8_t, 3> carries{};
+  const IssueDecision dv = vi_.stage1(t, sync_stop, carries);
+  const IssueDecision da = ag_.stage1(t, sync_stop, carries);
+  const IssueDecision ds = si_.stage1(t, sync_stop);
+  if (lockstep_check_) check_lockstep(da, dv, ds);
+  if (da.cv.valid()) {
+    ++busy_cycles_;
+    last_access_t_ = t;
+    ever_issued_ = true;
+    if (da.pop && issue_log_) issue_log_->push_back(IssueEvent{cycle_ - 1, static_cast<Opcode>(ag_.controller().state().op)});
+  }
+  ag_.clock_stop_input(vi_stop);
+  vi_.clock_outputs();
+  ++t_;
+}
+
+void VoxelProcessor::check_lockstep(const IssueDecision& a, const IssueDecision& v, const IssueDecision& s) {
+  if (mismatch_) return;
+  const ControllerState& ca = ag_.controller().state();
+  const ControllerState& cv = vi_.controller().state();
+  const ControllerState& cs = si_.controller().state();
+  std::string what;
+  if (ca != cv) what = "VI controller state differs from the AG's";
+  else if (ca != cs) what = "SI controller state differs from the AG's";
+  else if (a.cv != v.cv || a.pop != v.pop) what = "VI stage-1 control vector differs from the AG's";
+  else if (a.cv != s.cv || a.pop != s.pop) what = "SI stage-1 control vector differs from the AG's";
+  if (!what.empty()) mismatch_ = LockstepMismatch{cycle_ - 1, what};
+}
+
+std::vector<VoxelProcessor::ChipPins> VoxelProcessor::pin_report() const {
+  std::vector<ChipPins> out;
+  auto add = [&](const std::string& chip, const auto& groups) {
+    ChipPins c;
+    c.chip = chip;
+    for (const auto& g : groups) {
+      c.groups.emplace_back(g.name, g.count);
+      c.signal_pins += g.count;
+    }
+    out.push_back(c);
+  };
+  add("address generator", ag_.pins());
+  add("voxel interpolator", vi_.pins());
+  add("segment interpolator", si_.pins());
+  return out;
+}
+
+// ---- Ports P0 / P1 ----
+
+void VoxelProcessor::catch_up(const sc_core::sc_time& now) {
+  const double period = params_.clock_period_ns;
+  const std::uint64_t target = static_cast<std::uint64_t>(std::floor(now.to_seconds() * 1e9 / period + 1e-9));
+  while (cycle_ < target) step();
+}
+
+std::uint32_t VoxelProcessor::read_register(std::uint32_t address) {
+  using namespace regs;
+  const bool have = vi_.result_count() > 0;
+  if (address >= kResultValue && address <= kResultHighlight && !have) {
+    sticky_ |= kStickyEmptyRead;
+    return 0;  // empty: every result register reads 0, the valid bit included
+  }
+  const ResultRecord r = result_head();
+  switch (address) {
+    case kStatus: {
+      std::uint32_t s = static_cast<std::uint32_t>(ag_.fifo_count()) << kStatusInstructionCountShift |
+                        static_cast<std::uint32_t>(vi_.result_count()) << kStatusResultCountShift;
+      if (have) s |= kStatusResultValid;
+      if (ag_.fifo_full()) s |= kStatusInstructionFull;
+      if (!idle()) s |= kStatusBusy;
+      return s | sticky_;
+    }
+    case kResultValue:
+      return kResultValidBit | static_cast<std::uint32_t>(r.flags) << 16 | r.value;
+    case kResultNormalXY:
+      return encode_normal(r.normal[0]) | encode_normal(r.normal[1]) << 16;
+    case kResultNormalZLength:
+      return encode_normal(r.normal[2]) | static_cast<std::uint32_t>(r.length) << 16;
+    case kResultCountSegment:
+      return r.count | static_cast<std::uint32_t>(r.segment) << 16;
+    case kResultLut:
+      return r.lut.r | static_cast<std::uint32_t>(r.lut.g) << 8 | static_cast<std::uint32_t>(r.lut.b) << 16 |
+             static_cast<std::uint32_t>(r.lut.opacity) << 24;
+    case kResultHighlight:
+      return r.lut.highlight;
+    case kCycle:
+      return static_cast<std::uint32_t>(cycle_);
+    default:
+      return operand_regs_[address / 4 % operand_regs_.size()];  // operand registers read back
+  }
+}
+
+void VoxelProcessor::write_register(std::uint32_t address, std::uint32_t data, sc_core::sc_time& delay, bool& ok) {
+  using namespace regs;
+  ok = true;
+  if (address <= kLutHighlight) {
+    operand_regs_[address / 4] = data;
+    return;
+  }
+  switch (address) {
+    case kOpcode: {
+      if ((data & 0xF) >= static_cast<std::uint32_t>(kOpcodeCount)) {
+        sticky_ |= kStickyBadOpcode;
+        ok = false;
+        return;
+      }
+      Instruction in;
+      in.op = static_cast<Opcode>(data & 0xF);
+      auto coord = [&](std::uint32_t reg) { return wrap_coord(static_cast<std::int32_t>(operand_regs_[reg / 4])); };
+      in.point = FixedPoint3{coord(kX), coord(kY), coord(kZ)};
+      in.voxel = Voxel3{coord_int(in.point.x), coord_int(in.point.y), coord_int(in.point.z)};
+      in.increment = FixedPoint3{coord(kDX), coord(kDY), coord(kDZ)};
+      in.value = static_cast<VoxelValue>(operand_regs_[kData / 4] & kValueMax);
+      in.segment = static_cast<SegmentNumber>((operand_regs_[kData / 4] >> 12) & 0xFF);
+      in.lut_index = static_cast<std::uint8_t>(operand_regs_[kLutIndex / 4] & 0xFF);
+      const std::uint32_t e = operand_regs_[kLutEntry / 4];
+      in.lut = LutEntry{static_cast<std::uint8_t>(e), static_cast<std::uint8_t>(e >> 8), static_cast<std::uint8_t>(e >> 16),
+                        static_cast<std::uint8_t>(e >> 24), static_cast<std::uint8_t>(operand_regs_[kLutHighlight / 4])};
+      // A full instruction FIFO makes the write wait (wait states) until an entry is free. If the
+      // pipeline is held by a full result FIFO nothing can free one: the DSP would hang, so the
+      // write is refused and flagged instead.
+      const sc_core::sc_time period(params_.clock_period_ns, sc_core::SC_NS);
+      while (!push(in)) {
+        const std::uint64_t holds = hold_cycles_;
+        step();
+        delay += period;
+        if (hold_cycles_ != holds && ag_.fifo_full() && vi_.hold(t_)) {
+          sticky_ |= kStickyOverflow;
+          ok = false;
+          return;
+        }
+      }
+      return;
+    }
+    case kFlush:
+      if (!flush()) sticky_ |= kStickyUnderflow;
+      return;
+    case kStatus:
+      sticky_ &= ~data;
+      return;
+    default:
+      ok = false;  // read-only register
+      return;
+  }
+}
+
+void VoxelProcessor::b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {
+  const std::uint64_t address = trans.get_address();
+  if (trans.get_data_length() != 4 || trans.get_streaming_width() < 4 || trans.get_byte_enable_ptr() != nullptr) {
+    trans.set_response_status(tlm::TLM_BURST_ERROR_RESPONSE);
+    return;
+  }
+  if (address % 4 != 0 || address > regs::kLastRegister) {
+    trans.set_response_status(tlm::TLM_ADDRESS_ERROR_RESPONSE);
+    return;
+  }
+  catch_up(sc_core::sc_time_stamp() + delay);  // the pipeline runs up to the access's time
+  std::uint32_t* data = reinterpret_cast<std::uint32_t*>(trans.get_data_ptr());
+  const std::uint32_t a = static_cast<std::uint32_t>(address);
+  if (trans.is_read()) {
+    *data = read_register(a);
+    trans.set_response_status(tlm::TLM_OK_RESPONSE);
+  } else if (trans.is_write()) {
+    bool ok = true;
+    write_register(a, *data, delay, ok);
+    trans.set_response_status(ok ? tlm::TLM_OK_RESPONSE : tlm::TLM_GENERIC_ERROR_RESPONSE);
+  } else {
+    trans.set_response_status(tlm::TLM_COMMAND_ERROR_RESPONSE);
+  }
+}
+
+}  // namespace div2a::vp

@@ -1,0 +1,132 @@
+// The voxel processor (paper figure 3.1): the three chips, R3, the eight SRAM banks and the
+// processor interface (ports P0 and P1 as TLM-2.0 target sockets), wired together.
+//
+// Speed: the pipeline advances in its own cycle loop (step()), lazily up to the time of each port
+// access, instead of a SystemC process per cycle; the chips exchange plain wire structs within a
+// cycle. The results and cycles are those of the clocked hardware; only wall time differs.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <systemc>
+#include <tlm>
+#include <tlm_utils/simple_target_socket.h>
+
+#include "common/config.hpp"
+#include "common/formats.hpp"
+#include "voxel_processor/address_generator/address_generator.hpp"
+#include "voxel_processor/r3_register/r3_register.hpp"
+#include "voxel_processor/segment_interpolator/segment_interpolator.hpp"
+#include "voxel_processor/sram_bank/sram_bank.hpp"
+#include "voxel_processor/voxel_interpolator/voxel_interpolator.hpp"
+
+namespace div2a::vp {
+
+struct VoxelProcessorParams {
+  VoxelProcessorConfig memory;   // clen, p, ilv, bank depth
+  int processor = 0;             // which image processor's voxel processor this is
+  double clock_period_ns = 25.0; // 40 MHz (3.3, 4)
+  double sram_access_ns = 20.0;  // 3.3
+  R3Placement r3 = R3Placement::External;  // figure 3.8
+};
+
+// One instruction's way through stage 1, for timing tests and traces.
+struct IssueEvent {
+  std::uint64_t cycle = 0;  // voxel processor cycle in which its first access was in stage 1
+  Opcode op = Opcode::Reset;
+};
+
+struct LockstepMismatch {
+  std::uint64_t cycle = 0;
+  std::string what;
+};
+
+class VoxelProcessor : public sc_core::sc_module {
+ public:
+  tlm_utils::simple_target_socket<VoxelProcessor> tSocketP0;
+  tlm_utils::simple_target_socket<VoxelProcessor> tSocketP1;
+
+  VoxelProcessor(sc_core::sc_module_name name, const VoxelProcessorParams& params);
+
+  // ---- Direct interface (what a port write of the OPCODE register does) ----
+  bool instruction_fifo_full() const { return ag_.fifo_full(); }
+  int instruction_count() const { return ag_.fifo_count(); }
+  // Copies the operands into the three chips' FIFO copies; false when the FIFO is full.
+  // FifoClock is executed at once (no pipeline cycle).
+  bool push(const Instruction& in);
+  int result_count() const { return vi_.result_count(); }
+  // The head of the result FIFOs (both halves); a zero record when empty.
+  ResultRecord result_head() const;
+  bool flush();  // false when empty
+
+  // ---- The cycle loop ----
+  void step();
+  void run(std::uint64_t cycles) {
+    for (std::uint64_t i = 0; i < cycles; ++i) step();
+  }
+  // True when nothing is waiting or in flight (results may still be in the result FIFOs).
+  bool idle() const;
+  std::uint64_t cycle() const { return cycle_; }
+  std::uint64_t hold_cycles() const { return hold_cycles_; }
+  std::uint64_t issue_cycles() const { return busy_cycles_; }
+
+  // ---- Observation, checking, faults ----
+  void set_issue_log(std::vector<IssueEvent>* log) { issue_log_ = log; }
+  void set_lockstep_check(bool on) { lockstep_check_ = on; }
+  const std::optional<LockstepMismatch>& lockstep_mismatch() const { return mismatch_; }
+  // Flips bit `bit` of the controller state of chip 0 (AG), 1 (VI) or 2 (SI) before cycle `at`.
+  void inject_controller_upset(int chip, std::uint64_t at, int bit);
+  SramBank& bank(int b) { return *banks_[static_cast<std::size_t>(b)]; }
+  const Geometry& geometry() const { return geometry_; }
+  const VoxelProcessorParams& params() const { return params_; }
+  VoxelValue threshold() const { return vi_.threshold(); }
+
+  struct ChipPins {
+    std::string chip;
+    std::vector<std::pair<std::string, int>> groups;
+    int signal_pins = 0;
+  };
+  std::vector<ChipPins> pin_report() const;
+
+ private:
+  void b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
+  void catch_up(const sc_core::sc_time& now);
+  void check_lockstep(const IssueDecision& a, const IssueDecision& v, const IssueDecision& s);
+  std::uint32_t read_register(std::uint32_t address);
+  void write_register(std::uint32_t address, std::uint32_t data, sc_core::sc_time& delay, bool& ok);
+
+  VoxelProcessorParams params_;
+  Geometry geometry_;
+  AddressGenerator ag_;
+  VoxelInterpolator vi_;
+  SegmentInterpolator si_;
+  R3Register r3_;
+  std::vector<std::unique_ptr<SramBank>> banks_;
+
+  std::uint64_t cycle_ = 0;           // voxel processor clock cycles
+  std::uint64_t t_ = 0;               // pipeline cycles (cycles without hold)
+  std::uint64_t hold_cycles_ = 0;
+  std::uint64_t busy_cycles_ = 0;     // cycles in which stage 1 held an access
+  std::uint64_t last_access_t_ = 0;   // last pipeline cycle with an access in stage 1
+  bool ever_issued_ = false;
+  std::vector<IssueEvent>* issue_log_ = nullptr;
+  bool lockstep_check_ = false;
+  std::optional<LockstepMismatch> mismatch_;
+  struct Upset {
+    int chip;
+    std::uint64_t at;
+    int bit;
+  };
+  std::optional<Upset> upset_;
+
+  // Port register file (operand latches and sticky status).
+  std::array<std::uint32_t, 16> operand_regs_{};
+  std::uint32_t sticky_ = 0;
+};
+
+}  // namespace div2a::vp
