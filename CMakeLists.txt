@@ -55,6 +55,17 @@ add_library(div2a_golden
 target_link_libraries(div2a_golden PUBLIC div2a_common glm::glm)
 target_compile_options(div2a_golden PRIVATE ${DIV2A_WARNINGS})
 
+# The SystemC voxel processor: three chips, R3, eight banks, ports P0/P1. It never links the
+# golden reference.
+add_library(div2a_voxel_processor
+  models/voxel_processor/controller.cpp
+  models/voxel_processor/address_generator/address_generator.cpp
+  models/voxel_processor/voxel_interpolator/voxel_interpolator.cpp
+  models/voxel_processor/segment_interpolator/segment_interpolator.cpp
+  models/voxel_processor/voxel_processor.cpp)
+target_link_libraries(div2a_voxel_processor PUBLIC div2a_common PkgConfig::SYSTEMC)
+target_compile_options(div2a_voxel_processor PRIVATE ${DIV2A_WARNINGS})
+
 # ---- The div2a command (main job) ----
 add_executable(div2a models/cli/div2a.cpp)
 target_link_libraries(div2a PRIVATE div2a_golden div2a_volume)
@@ -82,8 +93,14 @@ if(DIV2A_BUILD_TESTS)
     testbench/test_fixed_vs_float.cpp
     testbench/test_golden_instructions.cpp
     testbench/test_instruction_timing.cpp
-    testbench/test_systemc_link.cpp)
-  target_link_libraries(div2a_tests PRIVATE div2a_golden div2a_volume Catch2::Catch2 PkgConfig::SYSTEMC Threads::Threads)
+    testbench/test_systemc_link.cpp
+    testbench/test_vp_bitexact.cpp
+    testbench/test_vp_timing.cpp
+    testbench/test_vp_fifos.cpp
+    testbench/test_vp_structure.cpp)
+  target_include_directories(div2a_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(div2a_tests PRIVATE div2a_golden div2a_voxel_processor div2a_volume Catch2::Catch2
+                        PkgConfig::SYSTEMC Threads::Threads)
   target_compile_options(div2a_tests PRIVATE ${DIV2A_WARNINGS})
   catch_discover_tests(div2a_tests)
 

@@ -1,0 +1,112 @@
+// Structure of the SystemC voxel processor: the memory map over the real bank arrays, the
+// controller copies in lockstep (and a fault caught), the 27-bit control vector, the pins.
+#include <catch2/catch.hpp>
+
+#include "golden/addressing.hpp"
+#include "testbench/vp_harness.hpp"
+#include "voxel_processor/control_vector.hpp"
+#include "volume/generators.hpp"
+
+using namespace div2a;
+
+namespace {
+vp::VoxelProcessorParams params(int clen, int p, int ilv, int processor = 0) {
+  vp::VoxelProcessorParams q;
+  q.memory.clen = clen;
+  q.memory.p = p;
+  q.memory.ilv = ilv;
+  q.processor = processor;
+  return q;
+}
+}  // namespace
+
+TEST_CASE("stores land in the banks exactly where the documented memory map says", "[vp][addressing]") {
+  for (auto c : {std::array<int, 4>{64, 4, 1, 1}, std::array<int, 4>{64, 2, 4, 0}, std::array<int, 4>{32, 8, 1, 6}}) {
+    vptest::fresh_simcontext();
+    vp::VoxelProcessor m("vp", params(c[0], c[1], c[2], c[3]));
+    const Volume vol = make_random_volume(c[0], 99);
+    std::vector<Instruction> program = vptest::load_program(vol);
+    REQUIRE(vptest::drive(m, program).finished);
+    const Geometry& g = m.geometry();
+    // Every word the map gives a voxel holds that voxel; every other word is still zero.
+    std::vector<std::vector<std::uint8_t>> used(kBankCount, std::vector<std::uint8_t>(g.bank_depth, 0));
+    long checked = 0;
+    for (int z = -2; z < g.clen + 2; ++z)
+      for (int y = -2; y < g.clen + 2; ++y)
+        for (int x = -2; x < g.clen + 2; ++x) {
+          const Voxel3 v{x, y, z};
+          const auto loc = golden::locate(g, c[3], v);
+          if (!loc) continue;
+          used[static_cast<std::size_t>(loc->bank)][loc->address] = 1;
+          REQUIRE(m.bank(loc->bank).peek_value(loc->address) == vol.value_at(v));
+          REQUIRE(m.bank(loc->bank).peek_segment(loc->address) == vol.segment_at(v));
+          ++checked;
+        }
+    bool rest_zero = true;
+    for (int b = 0; b < kBankCount; ++b)
+      for (std::uint32_t a = 0; a < g.bank_depth; ++a)
+        if (!used[static_cast<std::size_t>(b)][a])
+          rest_zero &= m.bank(b).peek_value(a) == 0 && m.bank(b).peek_segment(a) == 0;
+    CHECK(rest_zero);
+    CHECK(checked > 0);
+  }
+}
+
+TEST_CASE("the control vector is 27 bits", "[vp][control]") {
+  CHECK(vp::ControlVector::kBits == 27);
+  vp::ControlVector cv(0xFFFFFFFFu);
+  CHECK(cv.bits() == (1u << 27) - 1);
+  cv.set(vp::ControlVector::kGradientPoint, 5, 3);
+  CHECK(cv.gradient_point() == 5);
+  cv.set(vp::ControlVector::kAccess, vp::ControlVector::kVoxelRead, 2);
+  CHECK(cv.access() == vp::ControlVector::kVoxelRead);
+  CHECK(cv.flag(vp::ControlVector::kTag));
+}
+
+TEST_CASE("the three controller copies stay in step over a mixed stream", "[vp][lockstep]") {
+  vptest::fresh_simcontext();
+  vp::VoxelProcessor m("vp", params(64, 4, 2, 2));
+  m.set_lockstep_check(true);
+  const auto program = vptest::random_program(m.geometry(), 5, 20000);
+  REQUIRE(vptest::drive(m, program).finished);
+  CHECK_FALSE(m.lockstep_mismatch());
+}
+
+TEST_CASE("an upset in one controller copy is caught by the lockstep check in its cycle", "[vp][lockstep][fault]") {
+  for (int chip = 0; chip < 3; ++chip)
+    for (int field = 0; field < 5; ++field) {
+      vptest::fresh_simcontext();
+      vp::VoxelProcessor m("vp", params(64, 4, 2, 2));
+      m.set_lockstep_check(true);
+      const std::uint64_t at = 1000 + static_cast<std::uint64_t>(37 * field);
+      m.inject_controller_upset(chip, at, field);
+      const auto program = vptest::random_program(m.geometry(), 6, 2000);
+      vptest::drive(m, program, 1, 200000);
+      INFO("chip " << chip << ", field " << field);
+      if (field >= 3) {  // the tag and the instruction count are live in every cycle
+        REQUIRE(m.lockstep_mismatch());
+        CHECK(m.lockstep_mismatch()->cycle == at);
+      } else if (m.lockstep_mismatch()) {  // busy, opcode, phase: caught, or overwritten unseen
+        CHECK(m.lockstep_mismatch()->cycle >= at);
+      }
+    }
+}
+
+TEST_CASE("pin report: each chip's signal pins from its ports", "[vp][pins]") {
+  vptest::fresh_simcontext();
+  vp::VoxelProcessor m("vp", params(256, 16, 1));  // 18 address lines for 256K-deep banks
+  const auto report = m.pin_report();
+  REQUIRE(report.size() == 3);
+  int all = 0;
+  for (const auto& c : report) {
+    int sum = 0;
+    for (const auto& g : c.groups) sum += g.second;
+    CHECK(sum == c.signal_pins);
+    all += c.signal_pins;
+    std::printf("[pins] %s: %d signal pins, %d with one power pair per 20 (paper: AG 244, VI 190, SI 148)\n",
+                c.chip.c_str(), c.signal_pins, c.signal_pins + 2 * ((c.signal_pins + 19) / 20));
+  }
+  // The three chips together need more signal pins than the one-chip design of 3.2 (472):
+  // the ports go to all three and the chips talk to each other.
+  CHECK(all > 472);
+}

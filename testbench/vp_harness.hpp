@@ -1,0 +1,155 @@
+// Test support for the SystemC voxel processor: a fresh simulation context per test (so each
+// test can elaborate its own modules), a DSP-like driver of the direct interface, and random
+// instruction streams that reach every border case of the replicated shell.
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include <systemc>
+
+#include "common/formats.hpp"
+#include "common/volume.hpp"
+#include "voxel_processor/voxel_processor.hpp"
+
+namespace vptest {
+
+using namespace div2a;
+
+// Replaces the global SystemC context with a new one (the old one is left alone: deleting it
+// would destroy objects other tests may still reference).
+inline void fresh_simcontext() {
+  sc_core::sc_curr_simcontext = new sc_core::sc_simcontext();
+  sc_core::sc_default_global_context = sc_core::sc_curr_simcontext;
+}
+
+// Feeds the program as fast as the instruction FIFO takes it; reads every result as soon as it
+// is there unless `read_every` > 1 (then only every read_every-th cycle: a slow reader).
+struct DriveResult {
+  std::vector<ResultRecord> records;
+  std::uint64_t cycles = 0;
+  bool finished = false;
+};
+inline DriveResult drive(vp::VoxelProcessor& vp, const std::vector<Instruction>& program, int read_every = 1,
+                         std::uint64_t max_cycles = 1ull << 34) {
+  DriveResult r;
+  std::size_t next = 0;
+  const std::uint64_t start = vp.cycle();
+  while (vp.cycle() - start < max_cycles) {
+    while (next < program.size() && vp.push(program[next])) ++next;
+    if (next == program.size() && vp.idle() && vp.result_count() == 0) {
+      r.finished = true;
+      break;
+    }
+    vp.step();
+    if (read_every <= 1 || vp.cycle() % static_cast<std::uint64_t>(read_every) == 0)
+      while (vp.result_count() > 0) {
+        r.records.push_back(vp.result_head());
+        vp.flush();
+        if (read_every > 1) break;
+      }
+  }
+  r.cycles = vp.cycle() - start;
+  return r;
+}
+
+inline std::vector<Instruction> load_program(const Volume& v) {
+  std::vector<Instruction> p;
+  p.reserve(v.value.size());
+  for (int z = 0; z < v.clen; ++z)
+    for (int y = 0; y < v.clen; ++y)
+      for (int x = 0; x < v.clen; ++x) {
+        Instruction in;
+        in.op = Opcode::StoreBoth;
+        in.voxel = Voxel3{x, y, z};
+        in.value = v.value_at(in.voxel);
+        in.segment = v.segment_at(in.voxel);
+        p.push_back(in);
+      }
+  return p;
+}
+
+// Random points: mostly near the border of a random subcube (within 3 voxels of its faces, where
+// the replicated shell and the definite mapping are exercised), some anywhere, some outside.
+class PointSource {
+ public:
+  PointSource(const Geometry& g, std::uint32_t seed) : g_(g), rng_(seed) {}
+  FixedPoint3 point() {
+    std::uniform_int_distribution<int> kind(0, 9), frac(0, kCoordOne - 1), special(0, 3);
+    auto f = [&]() -> std::uint32_t {
+      switch (special(rng_)) {
+        case 0: return 0;
+        case 1: return static_cast<std::uint32_t>(std::uniform_int_distribution<int>(2046, 2050)(rng_));
+        default: return static_cast<std::uint32_t>(frac(rng_));
+      }
+    };
+    const int k = kind(rng_);
+    std::int32_t c[3];
+    if (k < 7) {  // near a subcube border
+      std::uniform_int_distribution<int> sub(0, g_.subcubes_per_axis - 1), off(-3, 3), side(0, 1), axis_free(0, g_.sclen - 1);
+      for (int a = 0; a < 3; ++a) {
+        const int base = sub(rng_) * g_.sclen;
+        c[a] = side(rng_) ? base + off(rng_) : base + (side(rng_) ? axis_free(rng_) : g_.sclen + off(rng_));
+      }
+    } else if (k < 9) {
+      std::uniform_int_distribution<int> any(0, g_.clen - 1);
+      for (int a = 0; a < 3; ++a) c[a] = any(rng_);
+    } else {
+      std::uniform_int_distribution<int> out(-6, g_.clen + 5);
+      for (int a = 0; a < 3; ++a) c[a] = out(rng_);
+    }
+    return FixedPoint3{make_coord(c[0], f()), make_coord(c[1], f()), make_coord(c[2], f())};
+  }
+  FixedPoint3 increment() {
+    std::uniform_int_distribution<int> kind(0, 5);
+    const int k = kind(rng_);
+    const int range = k == 0 ? kCoordOne / 16 : k < 4 ? kCoordOne / 2 : k == 4 ? kCoordOne : 2 * kCoordOne;
+    std::uniform_int_distribution<int> d(-range, range);
+    return FixedPoint3{d(rng_), d(rng_), d(rng_)};
+  }
+  std::mt19937& rng() { return rng_; }
+
+ private:
+  Geometry g_;
+  std::mt19937 rng_;
+};
+
+// A random mix of every instruction type (FIFO clock excepted: the driver reads results).
+inline std::vector<Instruction> random_program(const Geometry& g, std::uint32_t seed, std::size_t count) {
+  PointSource ps(g, seed);
+  std::mt19937& rng = ps.rng();
+  std::uniform_int_distribution<int> op(0, 99), byte(0, 255), value(0, kValueMax);
+  std::vector<Instruction> p;
+  p.reserve(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    Instruction in;
+    const int o = op(rng);
+    in.op = o < 4    ? Opcode::StoreValue
+            : o < 7  ? Opcode::StoreSegment
+            : o < 12 ? Opcode::StoreBoth
+            : o < 20 ? Opcode::ReadVoxel
+            : o < 38 ? Opcode::Resample
+            : o < 50 ? Opcode::ResampleGradient
+            : o < 64 ? Opcode::Search
+            : o < 74 ? Opcode::Trace1
+            : o < 88 ? Opcode::Trace2
+            : o < 91 ? Opcode::LutRead
+            : o < 95 ? Opcode::LutWrite
+            : o < 99 ? Opcode::LoadThreshold
+                     : Opcode::Reset;
+    in.point = ps.point();
+    in.increment = ps.increment();
+    in.voxel = Voxel3{coord_int(in.point.x), coord_int(in.point.y), coord_int(in.point.z)};
+    in.value = static_cast<VoxelValue>(value(rng));
+    in.segment = static_cast<SegmentNumber>(byte(rng));
+    in.lut_index = static_cast<std::uint8_t>(byte(rng));
+    in.lut = LutEntry{static_cast<std::uint8_t>(byte(rng)), static_cast<std::uint8_t>(byte(rng)),
+                      static_cast<std::uint8_t>(byte(rng)), static_cast<std::uint8_t>(byte(rng)),
+                      static_cast<std::uint8_t>(byte(rng))};
+    p.push_back(in);
+  }
+  return p;
+}
+
+}  // namespace vptest
