@@ -76,6 +76,10 @@ if(DIV2A_BUILD_BENCH)
   add_executable(bench_golden_throughput bench/golden_throughput.cpp)
   target_link_libraries(bench_golden_throughput PRIVATE div2a_golden div2a_volume)
   target_compile_options(bench_golden_throughput PRIVATE ${DIV2A_WARNINGS})
+  add_executable(bench_vp_throughput bench/vp_throughput.cpp)
+  target_include_directories(bench_vp_throughput PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(bench_vp_throughput PRIVATE div2a_golden div2a_voxel_processor div2a_volume)
+  target_compile_options(bench_vp_throughput PRIVATE ${DIV2A_WARNINGS})
 endif()
 
 # ---- Tests ----

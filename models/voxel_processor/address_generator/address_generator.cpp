@@ -61,6 +61,10 @@ AddressGenerator::AddressGenerator(sc_core::sc_module_name name, const Geometry&
       }
     }
   }
+  // The per-axis first part of the mapping, for every coordinate a register can hold (and +1).
+  axis_table_.resize(static_cast<std::size_t>(1 << kCoordIntBits) + 1);
+  for (std::size_t i = 0; i < axis_table_.size(); ++i)
+    axis_table_[i] = compute_class(static_cast<std::int32_t>(i) + kCoordIntMin);
   sum_mask_of_residue_.assign(static_cast<std::size_t>(geometry_.p), 0);
   for (int res = 0; res < geometry_.p; ++res)
     for (int s = -3; s <= 3; ++s)
@@ -85,47 +89,48 @@ void AddressGenerator::push(const AgOperands& op) {
   ++fifo_count_;
 }
 
-int AddressGenerator::region_of(const std::array<std::int32_t, 3>& v) const {
+AddressGenerator::AxisClass AddressGenerator::compute_class(std::int32_t c) const {
   const int n = geometry_.subcubes_per_axis, sclen = geometry_.sclen;
-  int masks[3];
-  int tsum = 0;
-  for (int a = 0; a < 3; ++a) {
-    const int t = v[static_cast<std::size_t>(a)] >> shift_sclen_;  // floor: arithmetic shift
-    const int l = v[static_cast<std::size_t>(a)] & (sclen - 1);
-    int m = 0;
-    if (t >= 0 && t < n) m |= mask_bit(0);
-    if (l <= 1 && t - 1 >= 0 && t - 1 < n) m |= mask_bit(+1);         // high shell of the subcube below
-    if (l >= sclen - 2 && t + 1 >= 0 && t + 1 < n) m |= mask_bit(-1);  // low shell of the subcube above
-    masks[a] = m;
-    tsum += t;
-  }
-  const int residue = (((tsum - processor_) % geometry_.p) + geometry_.p) % geometry_.p;
-  const std::uint32_t index = static_cast<std::uint32_t>(masks[0] | masks[1] << 3 | masks[2] << 6) |
+  AxisClass k;
+  k.t = c >> shift_sclen_;  // floor: arithmetic shift
+  const int l = c & (sclen - 1);
+  k.ls = l >> 1;            // local supervoxel coordinate
+  k.mask = 0;
+  if (k.t >= 0 && k.t < n) k.mask |= mask_bit(0);
+  if (l <= 1 && k.t - 1 >= 0 && k.t - 1 < n) k.mask |= mask_bit(+1);         // high shell of the subcube below
+  if (l >= sclen - 2 && k.t + 1 >= 0 && k.t + 1 < n) k.mask |= mask_bit(-1);  // low shell of the subcube above
+  return k;
+}
+
+int AddressGenerator::region_of(const AxisClass& x, const AxisClass& y, const AxisClass& z) const {
+  const int residue = (x.t + y.t + z.t - processor_) & (geometry_.p - 1);  // p is a power of two
+  const std::uint32_t index = static_cast<std::uint32_t>(x.mask | y.mask << 3 | z.mask << 6) |
                               static_cast<std::uint32_t>(sum_mask_of_residue_[static_cast<std::size_t>(residue)]) << 9;
   return mapping_table_[index];
 }
 
-std::uint32_t AddressGenerator::address_of(const std::array<std::int32_t, 3>& v, int region) const {
+std::uint32_t AddressGenerator::address_of(const AxisClass& x, const AxisClass& y, const AxisClass& z, int region) const {
   const auto& o = region_offsets_[static_cast<std::size_t>(region)];
-  std::uint32_t s[3], ls[3];
-  for (int a = 0; a < 3; ++a) {
-    s[a] = static_cast<std::uint32_t>((v[static_cast<std::size_t>(a)] >> shift_sclen_) - o[static_cast<std::size_t>(a)]);
-    ls[a] = static_cast<std::uint32_t>((v[static_cast<std::size_t>(a)] & (geometry_.sclen - 1)) >> 1);
-  }
-  const std::uint32_t scl = (s[0] + (s[1] << shift_n_) + (s[2] << (2 * shift_n_))) >> shift_p_;
-  const std::uint32_t h = static_cast<std::uint32_t>(geometry_.half);
+  // The subcube whose block holds the voxel: its own for region 0, else T - offset.
+  const std::uint32_t sx = static_cast<std::uint32_t>(x.t - o[0]), sy = static_cast<std::uint32_t>(y.t - o[1]),
+                      sz = static_cast<std::uint32_t>(z.t - o[2]);
+  const std::uint32_t scl = (sx + (sy << shift_n_) + (sz << (2 * shift_n_))) >> shift_p_;
+  const std::uint32_t lx = static_cast<std::uint32_t>(x.ls), ly = static_cast<std::uint32_t>(y.ls),
+                      lz = static_cast<std::uint32_t>(z.ls);
   if (region == 0)  // own: scl . zls . yls . xls
-    return scl << (3 * shift_h_) | ls[2] << (2 * shift_h_) | ls[1] << shift_h_ | ls[0];
+    return scl << (3 * shift_h_) | lz << (2 * shift_h_) | ly << shift_h_ | lx;
+  const std::uint32_t h = static_cast<std::uint32_t>(geometry_.half);
+  const std::uint32_t ls[3] = {lx, ly, lz};
   const int j = region - 1;
   std::uint32_t offset;
-  if (j < 6) {
+  if (j < 6) {  // face: the two in-plane axes, lower axis fastest
     const int thin = j / 2;
     const int u = thin == 0 ? 1 : 0, w = thin == 2 ? 1 : 2;
     offset = static_cast<std::uint32_t>(j) * h * h + ls[w] * h + ls[u];
-  } else if (j < 18) {
+  } else if (j < 18) {  // edge: along its free axis
     const int e = j - 6;
     offset = 6 * h * h + static_cast<std::uint32_t>(e) * h + ls[e / 4];
-  } else {
+  } else {  // vertex: one supervoxel
     offset = 6 * h * h + 12 * h + static_cast<std::uint32_t>(j - 18);
   }
   return geometry_.replicated_base + scl * geometry_.replicated_words_per_subcube + offset;
@@ -177,11 +182,6 @@ IssueDecision AddressGenerator::stage1(std::uint64_t t, bool stop, const std::ar
   }
   const int mux = (s.base[2] & 1) << 2 | (s.base[1] & 1) << 1 | (s.base[0] & 1);
   s.cv.set(ControlVector::kMuxSelect, static_cast<std::uint32_t>(mux), 3);
-  for (int b = 0; b < kBankCount; ++b) {
-    const int corner = b ^ mux;  // bank b holds the octet corner with this offset
-    s.voxel[static_cast<std::size_t>(b)] = {s.base[0] + (corner & 1), s.base[1] + ((corner >> 1) & 1),
-                                            s.base[2] + ((corner >> 2) & 1)};
-  }
   return d;
 }
 
@@ -191,22 +191,33 @@ void AddressGenerator::stage2(std::uint64_t t) {
   const ControlVector::Access acc = s.cv.access();
   bool error = false;
   s.own_point = false;
+  if (acc == ControlVector::kNoAccess) {
+    s.cv.set_flag(ControlVector::kError, false);
+    return;
+  }
+  // The octet spans two coordinates per axis (the voxel access uses the first): classify each
+  // once, the first part of the mapping, then look the combinations up in the mapping table.
+  for (std::size_t a = 0; a < 3; ++a) {
+    s.axis[a][0] = classify(s.base[a]);
+    s.axis[a][1] = classify(s.base[a] + 1);
+  }
+  const int mux = s.cv.mux_select();
   if (acc == ControlVector::kOctetRead) {
     for (int b = 0; b < kBankCount; ++b) {
-      const int r = region_of(s.voxel[static_cast<std::size_t>(b)]);
+      const int d = b ^ mux;  // bank b serves the octet corner d (3.4)
+      const int r = region_of(s.axis[0][d & 1], s.axis[1][(d >> 1) & 1], s.axis[2][(d >> 2) & 1]);
       s.region[static_cast<std::size_t>(b)] = static_cast<std::int8_t>(r);
       error |= r < 0;
     }
-    s.own_point = s.region[static_cast<std::size_t>(s.cv.mux_select())] == 0;
-  } else if (acc != ControlVector::kNoAccess) {
+    s.own_point = s.region[static_cast<std::size_t>(mux)] == 0;
+  } else {
     s.region.fill(-1);
-    const int b = s.cv.mux_select();
-    const auto& v = s.voxel[static_cast<std::size_t>(b)];
-    int r = region_of(v);
+    int r = region_of(s.axis[0][0], s.axis[1][0], s.axis[2][0]);
+    const auto& v = s.base;
     const bool inside = v[0] >= 0 && v[1] >= 0 && v[2] >= 0 && v[0] < geometry_.clen && v[1] < geometry_.clen &&
                         v[2] < geometry_.clen;
     if (acc == ControlVector::kVoxelWrite && !inside) r = -1;  // the zero border is never written
-    s.region[static_cast<std::size_t>(b)] = static_cast<std::int8_t>(r);
+    s.region[static_cast<std::size_t>(mux)] = static_cast<std::int8_t>(r);
     error = acc == ControlVector::kVoxelRead && r < 0;  // a store of a voxel not kept here is a no-op
   }
   s.cv.set_flag(ControlVector::kError, error);
@@ -244,7 +255,9 @@ MemoryCommand AddressGenerator::stage3(std::uint64_t t) {
     const int r = s.region[static_cast<std::size_t>(b)];
     if (r < 0) continue;
     cmd.cs |= static_cast<std::uint8_t>(1u << b);
-    cmd.address[static_cast<std::size_t>(b)] = address_of(s.voxel[static_cast<std::size_t>(b)], r);
+    const int d = b ^ static_cast<int>(cmd.mux_select);
+    cmd.address[static_cast<std::size_t>(b)] =
+        address_of(s.axis[0][d & 1], s.axis[1][(d >> 1) & 1], s.axis[2][(d >> 2) & 1], r);
     if (acc == ControlVector::kVoxelWrite) {
       if (s.cv.flag(ControlVector::kWriteValue)) cmd.we_value |= static_cast<std::uint8_t>(1u << b);
       if (s.cv.flag(ControlVector::kWriteSegment)) cmd.we_segment |= static_cast<std::uint8_t>(1u << b);

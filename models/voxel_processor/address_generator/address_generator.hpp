@@ -58,18 +58,25 @@ class AddressGenerator : public sc_core::sc_module {
   std::vector<PinGroup> pins() const;
 
  private:
+  struct AxisClass {
+    std::int16_t t = 0;    // subcube coordinate along the axis
+    std::int16_t ls = 0;   // local supervoxel coordinate
+    std::uint8_t mask = 0; // offsets (-1, 0, +1) towards an own subcube's block this coordinate allows
+  };
   struct Slot {
     ControlVector cv;
     std::uint32_t seq = 0;  // instruction number (the scheduler's stop qualification)
-    std::array<std::int32_t, 3> base{};                 // access coordinates (integer)
-    std::array<std::array<std::int32_t, 3>, kBankCount> voxel{};  // the voxel each bank serves
-    std::array<std::int8_t, kBankCount> region{};       // -1 not stored, 0 own, 1..26 shell subvolume + 1
-    bool own_point = false;                             // the base voxel is in an own subcube
+    std::array<std::int32_t, 3> base{};           // access coordinates (integer): the octet's base or the voxel
+    std::array<std::array<AxisClass, 2>, 3> axis{};  // stage 2: the base and base + 1 along each axis
+    std::array<std::int8_t, kBankCount> region{};  // -1 not stored, 0 own, 1..26 shell subvolume + 1
+    bool own_point = false;                        // the base voxel is in an own subcube
   };
   Slot& slot(std::uint64_t t) { return slots_[slot_of(t)]; }
   const Slot& slot(std::uint64_t t) const { return slots_[slot_of(t)]; }
-  int region_of(const std::array<std::int32_t, 3>& v) const;
-  std::uint32_t address_of(const std::array<std::int32_t, 3>& v, int region) const;
+  AxisClass compute_class(std::int32_t c) const;
+  const AxisClass& classify(std::int32_t c) const { return axis_table_[static_cast<std::size_t>(c - kCoordIntMin)]; }
+  int region_of(const AxisClass& x, const AxisClass& y, const AxisClass& z) const;
+  std::uint32_t address_of(const AxisClass& x, const AxisClass& y, const AxisClass& z, int region) const;
 
   Geometry geometry_;
   int processor_;
@@ -77,7 +84,8 @@ class AddressGenerator : public sc_core::sc_module {
   // Stage 2's mapping table: index = allowed-offset masks of the three axes (3 bits each) and the
   // mask of offset sums congruent to the needed residue (7 bits); value = region.
   std::vector<std::int8_t> mapping_table_;
-  std::vector<std::uint8_t> sum_mask_of_residue_;  // residue mod p -> mask over offset sums -3..3
+  std::vector<std::uint8_t> sum_mask_of_residue_;
+  std::vector<AxisClass> axis_table_;  // coordinate - kCoordIntMin -> its classification  // residue mod p -> mask over offset sums -3..3
   std::array<std::array<std::int8_t, 3>, 27> region_offsets_{};  // region -> (dx, dy, dz)
 
   Controller controller_;

@@ -242,28 +242,37 @@ void VoxelInterpolator::normalization_stage(int k, Slot& s) {
 void VoxelInterpolator::back_end(std::uint64_t t) {
   stop_next_ = false;
   outcome_next_ = Stage13Outcome{};
-  // Stage 38: the result FIFO write (the normalization unit's last stage works first).
-  if (t >= kStageFifoWrite - kStageIssue) {
-    for (int k = kNormalizationStages; k >= 1; --k) {
-      const int stage = kStageNormalizationFirst + k - 1;
-      Slot& s = slot(t - static_cast<std::uint64_t>(stage - kStageIssue));
-      if (s.gradient && s.cv.valid()) normalization_stage(k, s);
+  // The gradient and normalization units: only the stages that hold a gradient work. Each
+  // gradient is in stage 13 + k at k cycles after it left stage 13.
+  for (int i = 0; i < gradients_active_;) {
+    const std::uint64_t age = t - gradient_launch_[static_cast<std::size_t>(i)];
+    Slot& s = slot(gradient_launch_[static_cast<std::size_t>(i)] - (kStageThreshold - kStageIssue));
+    if (age <= static_cast<std::uint64_t>(kGradientStages)) {
+      gradient_stage(static_cast<int>(age), s);
+    } else {
+      normalization_stage(static_cast<int>(age) - kGradientStages, s);
     }
+    if (age == static_cast<std::uint64_t>(kGradientStages + kNormalizationStages)) {
+      gradient_launch_[static_cast<std::size_t>(i)] = gradient_launch_[static_cast<std::size_t>(gradients_active_ - 1)];
+      --gradients_active_;
+    } else {
+      ++i;
+    }
+  }
+  // Stage 38: the result FIFO write.
+  if (t >= kStageFifoWrite - kStageIssue) {
     Slot& w = slot(t - (kStageFifoWrite - kStageIssue));
     if (w.cv.valid() && w.cv.flag(ControlVector::kRecord) && !w.cv.flag(ControlVector::kSquash)) {
       results_[static_cast<std::size_t>((result_head_ + result_count_) % kResultFifoDepth)] = w.record;
       ++result_count_;
     }
   }
-  for (int k = kGradientStages; k >= 1; --k) {
-    const int stage = kStageGradientFirst + k - 1;
-    if (t < static_cast<std::uint64_t>(stage - kStageIssue)) continue;
-    Slot& s = slot(t - static_cast<std::uint64_t>(stage - kStageIssue));
-    if (s.gradient && s.cv.valid()) gradient_stage(k, s);
-  }
   if (t >= kStageThreshold - kStageIssue) {
     Slot& s = slot(t - (kStageThreshold - kStageIssue));
-    if (s.cv.valid()) stage13(s);
+    if (s.cv.valid()) {
+      stage13(s);
+      if (s.gradient) gradient_launch_[static_cast<std::size_t>(gradients_active_++)] = t;
+    }
   }
   // Stages 12..5: the interpolation tree, from its output back to the multiplexor.
   auto at = [&](int stage) -> Slot* {

@@ -128,6 +128,10 @@ class VoxelInterpolator : public sc_core::sc_module {
   // output registers
   bool stop_out_ = false, stop_next_ = false;
   Stage13Outcome outcome_out_{}, outcome_next_{};
+  // Gradients in the gradient and normalization units: the pipeline cycle each left stage 13.
+  // At most one per 7 cycles over 25 stages: four at once.
+  std::array<std::uint64_t, 4> gradient_launch_{};
+  int gradients_active_ = 0;
   // result FIFO, VI half
   std::array<ViRecord, kResultFifoDepth> results_{};
   int result_head_ = 0, result_count_ = 0;
