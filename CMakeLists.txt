@@ -101,7 +101,8 @@ if(DIV2A_BUILD_TESTS)
     testbench/test_vp_bitexact.cpp
     testbench/test_vp_timing.cpp
     testbench/test_vp_fifos.cpp
-    testbench/test_vp_structure.cpp)
+    testbench/test_vp_structure.cpp
+    testbench/test_vp_ports.cpp)
   target_include_directories(div2a_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(div2a_tests PRIVATE div2a_golden div2a_voxel_processor div2a_volume Catch2::Catch2
                         PkgConfig::SYSTEMC Threads::Threads)

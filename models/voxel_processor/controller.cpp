@@ -73,9 +73,7 @@ IssueDecision Controller::step(bool head_valid, Opcode head, bool sync_stop) {
   if (sync_stop && ray_active()) state_.busy = 0;  // the ray leaves stage 1 this cycle
   if (state_.busy) {
     const Opcode op = static_cast<Opcode>(state_.op);
-    ControlVector cv = first_access(op);
-    cv.set_flag(ControlVector::kFirst, false);
-    cv.set_flag(ControlVector::kTag, (state_.tag ^ 1u) & 1u);  // tag of the instruction in stage 1
+    ControlVector cv = continuation_;
     state_.phase = has_gradient(op) ? static_cast<std::uint8_t>((state_.phase + 1) % kGradientAccesses) : 0;
     cv.set(ControlVector::kGradientPoint, state_.phase, 3);
     if (has_gradient(op) && state_.phase == kGradientAccesses - 1) cv.set_flag(ControlVector::kRecord);
@@ -87,6 +85,8 @@ IssueDecision Controller::step(bool head_valid, Opcode head, bool sync_stop) {
   if (!head_valid) return d;  // null cycle
   d.pop = true;
   d.cv = first_access(head);
+  continuation_ = d.cv;  // the later accesses of the instruction: the same vector without "first"
+  continuation_.set_flag(ControlVector::kFirst, false);
   state_.op = static_cast<std::uint8_t>(head);
   state_.phase = 0;
   state_.busy = (head == Opcode::ResampleGradient || is_ray(head)) ? 1 : 0;

@@ -43,6 +43,7 @@ class Controller {
  private:
   ControlVector first_access(Opcode op);
   ControllerState state_;
+  ControlVector continuation_;  // derived from state_.op when it was taken; not part of the compared state
 };
 
 }  // namespace div2a::vp

@@ -202,7 +202,18 @@ void AddressGenerator::stage2(std::uint64_t t) {
     s.axis[a][1] = classify(s.base[a] + 1);
   }
   const int mux = s.cv.mux_select();
+  s.all_own = false;
   if (acc == ControlVector::kOctetRead) {
+    // Paper 3.4's own-data case: the whole octet inside one own subcube.
+    const auto &x = s.axis[0], &y = s.axis[1], &z = s.axis[2];
+    if (x[0].t == x[1].t && y[0].t == y[1].t && z[0].t == z[1].t && (x[0].mask & y[0].mask & z[0].mask & mask_bit(0)) &&
+        ((x[0].t + y[0].t + z[0].t - processor_) & (geometry_.p - 1)) == 0) {
+      s.region.fill(0);
+      s.all_own = true;
+      s.own_point = true;
+      s.cv.set_flag(ControlVector::kError, false);
+      return;
+    }
     for (int b = 0; b < kBankCount; ++b) {
       const int d = b ^ mux;  // bank b serves the octet corner d (3.4)
       const int r = region_of(s.axis[0][d & 1], s.axis[1][(d >> 1) & 1], s.axis[2][(d >> 2) & 1]);
@@ -251,6 +262,20 @@ MemoryCommand AddressGenerator::stage3(std::uint64_t t) {
   if (cmd.error || cmd.end_of_segment) return cmd;  // chip selects stay off
   const ControlVector::Access acc = s.cv.access();
   if (acc == ControlVector::kNoAccess) return cmd;
+  if (s.all_own) {  // scl . zls . yls . xls, with xls + 1 for the voxels at x + 1 of an odd base (3.4)
+    const std::uint32_t scl =
+        (static_cast<std::uint32_t>(s.axis[0][0].t) + (static_cast<std::uint32_t>(s.axis[1][0].t) << shift_n_) +
+         (static_cast<std::uint32_t>(s.axis[2][0].t) << (2 * shift_n_))) >> shift_p_;
+    const std::uint32_t block = scl << (3 * shift_h_);
+    cmd.cs = 0xFF;
+    for (int b = 0; b < kBankCount; ++b) {
+      const int d = b ^ static_cast<int>(cmd.mux_select);
+      cmd.address[static_cast<std::size_t>(b)] =
+          block | static_cast<std::uint32_t>(s.axis[2][(d >> 2) & 1].ls) << (2 * shift_h_) |
+          static_cast<std::uint32_t>(s.axis[1][(d >> 1) & 1].ls) << shift_h_ | static_cast<std::uint32_t>(s.axis[0][d & 1].ls);
+    }
+    return cmd;
+  }
   for (int b = 0; b < kBankCount; ++b) {
     const int r = s.region[static_cast<std::size_t>(b)];
     if (r < 0) continue;

@@ -70,6 +70,7 @@ class AddressGenerator : public sc_core::sc_module {
     std::array<std::array<AxisClass, 2>, 3> axis{};  // stage 2: the base and base + 1 along each axis
     std::array<std::int8_t, kBankCount> region{};  // -1 not stored, 0 own, 1..26 shell subvolume + 1
     bool own_point = false;                        // the base voxel is in an own subcube
+    bool all_own = false;                          // the whole octet is in one own subcube
   };
   Slot& slot(std::uint64_t t) { return slots_[slot_of(t)]; }
   const Slot& slot(std::uint64_t t) const { return slots_[slot_of(t)]; }

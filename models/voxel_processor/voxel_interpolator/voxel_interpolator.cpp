@@ -83,6 +83,8 @@ void VoxelInterpolator::end_record(Slot& s, std::uint8_t flags, VoxelValue value
   s.record.flags = static_cast<std::uint8_t>(kFlagEndOfSegment | flags);
   s.record.value = value;
   s.record.count = static_cast<std::uint16_t>(counter_);
+  s.cv.set_flag(ControlVector::kExceeded, (flags & kFlagThresholdExceeded) != 0);
+  s.cv.set_flag(ControlVector::kCountLimit, (flags & kFlagCountLimit) != 0);
   if (stop) {
     stop_next_ = true;
     squashing_ = true;

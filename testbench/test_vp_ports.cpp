@@ -1,0 +1,167 @@
+// Ports P0 and P1 as TLM-2.0 target sockets (docs/register-map.md): a DSP-like initiator writes
+// operands and opcodes through P0 and reads results through P1; the records equal the golden's.
+#include <catch2/catch.hpp>
+
+#include <tlm_utils/simple_initiator_socket.h>
+
+#include "golden/voxel_processor_golden.hpp"
+#include "testbench/vp_harness.hpp"
+#include "voxel_processor/processor_interface/register_map.hpp"
+#include "volume/generators.hpp"
+
+using namespace div2a;
+namespace regs = div2a::vp::regs;
+
+namespace {
+struct Dsp : sc_core::sc_module {
+  tlm_utils::simple_initiator_socket<Dsp> iSocketP0, iSocketP1;
+  sc_core::sc_time bus_cycle{25, sc_core::SC_NS};
+  tlm::tlm_response_status last = tlm::TLM_OK_RESPONSE;
+  sc_core::sc_time last_delay;
+  explicit Dsp(sc_core::sc_module_name n) : sc_core::sc_module(n), iSocketP0("iSocketP0"), iSocketP1("iSocketP1") {}
+
+  std::uint32_t access(tlm_utils::simple_initiator_socket<Dsp>& port, bool write, std::uint32_t address, std::uint32_t data) {
+    tlm::tlm_generic_payload t;
+    t.set_command(write ? tlm::TLM_WRITE_COMMAND : tlm::TLM_READ_COMMAND);
+    t.set_address(address);
+    t.set_data_ptr(reinterpret_cast<unsigned char*>(&data));
+    t.set_data_length(4);
+    t.set_streaming_width(4);
+    t.set_byte_enable_ptr(nullptr);
+    t.set_response_status(tlm::TLM_INCOMPLETE_RESPONSE);
+    sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
+    port->b_transport(t, delay);
+    last = t.get_response_status();
+    last_delay = delay;
+    sc_core::wait(delay + bus_cycle);  // one DSP bus cycle per access
+    return data;
+  }
+  void write(std::uint32_t a, std::uint32_t d) { access(iSocketP0, true, a, d); }
+  std::uint32_t read(std::uint32_t a) { return access(iSocketP1, false, a, 0); }
+  void issue(const Instruction& in) {
+    write(regs::kX, static_cast<std::uint32_t>(in.point.x) & 0x7FFFFF);
+    write(regs::kY, static_cast<std::uint32_t>(in.point.y) & 0x7FFFFF);
+    write(regs::kZ, static_cast<std::uint32_t>(in.point.z) & 0x7FFFFF);
+    write(regs::kDX, static_cast<std::uint32_t>(in.increment.x) & 0x7FFFFF);
+    write(regs::kDY, static_cast<std::uint32_t>(in.increment.y) & 0x7FFFFF);
+    write(regs::kDZ, static_cast<std::uint32_t>(in.increment.z) & 0x7FFFFF);
+    write(regs::kData, in.value | static_cast<std::uint32_t>(in.segment) << 12);
+    write(regs::kLutIndex, in.lut_index);
+    write(regs::kLutEntry, in.lut.r | in.lut.g << 8 | in.lut.b << 16 | static_cast<std::uint32_t>(in.lut.opacity) << 24);
+    write(regs::kLutHighlight, in.lut.highlight);
+    write(regs::kOpcode, static_cast<std::uint32_t>(in.op));
+  }
+  ResultRecord read_record() {
+    ResultRecord r;
+    const std::uint32_t v = read(regs::kResultValue);
+    r.value = static_cast<VoxelValue>(v & 0xFFF);
+    r.flags = static_cast<std::uint8_t>((v >> 16) & 0x1F);
+    const std::uint32_t xy = read(regs::kResultNormalXY), zl = read(regs::kResultNormalZLength);
+    r.normal = {regs::decode_normal(xy & 0xFFFF), regs::decode_normal(xy >> 16), regs::decode_normal(zl & 0xFFFF)};
+    r.length = static_cast<std::uint16_t>(zl >> 16);
+    const std::uint32_t cs = read(regs::kResultCountSegment);
+    r.count = static_cast<std::uint16_t>(cs & 0xFFFF);
+    r.segment = static_cast<SegmentNumber>(cs >> 16);
+    const std::uint32_t l = read(regs::kResultLut);
+    r.lut = LutEntry{static_cast<std::uint8_t>(l), static_cast<std::uint8_t>(l >> 8), static_cast<std::uint8_t>(l >> 16),
+                     static_cast<std::uint8_t>(l >> 24), static_cast<std::uint8_t>(read(regs::kResultHighlight))};
+    write(regs::kFlush, 0);
+    return r;
+  }
+};
+
+struct Fixture {
+  vp::VoxelProcessor model;
+  Dsp dsp;
+  static vp::VoxelProcessorParams params() {
+    vp::VoxelProcessorParams p;
+    p.memory.clen = 32;
+    p.memory.p = 2;
+    p.memory.ilv = 1;
+    p.processor = 1;
+    return p;
+  }
+  Fixture() : model("vp", params()), dsp("dsp") {
+    dsp.iSocketP0.bind(model.tSocketP0);
+    dsp.iSocketP1.bind(model.tSocketP1);
+  }
+};
+}  // namespace
+
+TEST_CASE("ports: instructions through P0, results through P1, equal to the golden records", "[vp][ports]") {
+  vptest::fresh_simcontext();
+  Fixture f;
+  golden::GoldenVoxelProcessor gold(Fixture::params().memory, 1);
+  const Volume vol = make_smooth_volume(32, 21);
+  std::vector<Instruction> program;
+  // A few stores through the registers, the rest of the volume through the direct interface.
+  const auto load = vptest::load_program(vol);
+  const auto mixed = vptest::random_program(f.model.geometry(), 8, 300);
+  std::vector<ResultRecord> got, want;
+  for (const Instruction& in : load) gold.execute(in, want);
+  for (const Instruction& in : mixed) gold.execute(in, want);
+  std::uint32_t status_empty = 0, empty_value = 1, status_after = 0;
+  struct Runner : sc_core::sc_module {
+    SC_HAS_PROCESS(Runner);
+    std::function<void()> body;
+    Runner(sc_core::sc_module_name n, std::function<void()> b) : sc_core::sc_module(n), body(std::move(b)) { SC_THREAD(run); }
+    void run() { body(); }
+  };
+  Runner runner("runner", [&] {
+    status_empty = f.dsp.read(regs::kStatus);
+    empty_value = f.dsp.read(regs::kResultValue);
+    f.dsp.write(regs::kStatus, 0xFFFFFFFFu);  // clear the sticky bits
+    for (std::size_t i = 0; i < load.size(); ++i) {
+      if (i < 50) f.dsp.issue(load[i]);
+      else while (!f.model.push(load[i])) f.model.step();
+    }
+    for (const Instruction& in : mixed) {
+      f.dsp.issue(in);
+      while (f.dsp.read(regs::kStatus) & regs::kStatusResultValid) got.push_back(f.dsp.read_record());
+    }
+    for (int k = 0; k < 100000 && (f.dsp.read(regs::kStatus) & (regs::kStatusBusy | regs::kStatusResultValid)); ++k)
+      while (f.dsp.read(regs::kStatus) & regs::kStatusResultValid) got.push_back(f.dsp.read_record());
+    f.dsp.write(regs::kFlush, 0);  // nothing left: underflow
+    status_after = f.dsp.read(regs::kStatus);
+    f.dsp.write(regs::kOpcode, 15);  // not an opcode
+    sc_core::sc_stop();
+  });
+  sc_core::sc_start();
+  CHECK((status_empty & regs::kStatusResultValid) == 0);
+  CHECK((status_empty & 0x3FF) == 0);
+  CHECK(empty_value == 0);  // an empty FIFO reads 0, valid bit clear
+  CHECK((status_after & regs::kStickyUnderflow));
+  CHECK(f.dsp.last == tlm::TLM_GENERIC_ERROR_RESPONSE);
+  REQUIRE(got.size() == want.size());
+  CHECK(got == want);
+}
+
+TEST_CASE("ports: a full instruction FIFO makes the OPCODE write wait", "[vp][ports]") {
+  vptest::fresh_simcontext();
+  Fixture f;
+  std::vector<sc_core::sc_time> delays;
+  struct Runner : sc_core::sc_module {
+    SC_HAS_PROCESS(Runner);
+    std::function<void()> body;
+    Runner(sc_core::sc_module_name n, std::function<void()> b) : sc_core::sc_module(n), body(std::move(b)) { SC_THREAD(run); }
+    void run() { body(); }
+  };
+  Runner runner("runner", [&] {
+    // A trace2 of many points, then 9 resamples written back to back: the ninth must wait.
+    Instruction t;
+    t.op = Opcode::Trace2;
+    t.point = FixedPoint3{make_coord(16, 0), make_coord(1, 0), make_coord(1, 0)};  // subcube (1,0,0): P1
+    t.increment = FixedPoint3{0, 0, kCoordOne / 64};                              // 64 points per voxel
+    f.dsp.issue(t);
+    f.dsp.write(regs::kOpcode, static_cast<std::uint32_t>(Opcode::Resample));
+    for (int i = 0; i < 8; ++i) {
+      f.dsp.write(regs::kOpcode, static_cast<std::uint32_t>(Opcode::Resample));
+      delays.push_back(f.dsp.last_delay);
+    }
+    sc_core::sc_stop();
+  });
+  sc_core::sc_start();
+  REQUIRE(delays.size() == 8);
+  for (int i = 0; i < 7; ++i) CHECK(delays[static_cast<std::size_t>(i)] == sc_core::SC_ZERO_TIME);
+  CHECK(delays[7] > sc_core::SC_ZERO_TIME);  // waited for the trace to free stage 1
+}
