@@ -62,7 +62,8 @@ add_library(div2a_voxel_processor
   models/voxel_processor/address_generator/address_generator.cpp
   models/voxel_processor/voxel_interpolator/voxel_interpolator.cpp
   models/voxel_processor/segment_interpolator/segment_interpolator.cpp
-  models/voxel_processor/voxel_processor.cpp)
+  models/voxel_processor/voxel_processor.cpp
+  models/output/vcd_writer.cpp)
 target_link_libraries(div2a_voxel_processor PUBLIC div2a_common PkgConfig::SYSTEMC)
 target_compile_options(div2a_voxel_processor PRIVATE ${DIV2A_WARNINGS})
 
@@ -102,7 +103,8 @@ if(DIV2A_BUILD_TESTS)
     testbench/test_vp_timing.cpp
     testbench/test_vp_fifos.cpp
     testbench/test_vp_structure.cpp
-    testbench/test_vp_ports.cpp)
+    testbench/test_vp_ports.cpp
+    testbench/test_vp_waveforms.cpp)
   target_include_directories(div2a_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(div2a_tests PRIVATE div2a_golden div2a_voxel_processor div2a_volume Catch2::Catch2
                         PkgConfig::SYSTEMC Threads::Threads)

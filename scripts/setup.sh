@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Installs the Debian packages the project needs, and nothing when all are there.
 # Packages: build tools, SystemC 2.3.4, GLM, OpenEXR 3, Catch2 v2, zlib, and Debian's python3 with
-# numpy and matplotlib for the plot scripts.
+# numpy and matplotlib for the plot scripts, GTKWave (vcd2fst checks the waveforms the tests write).
 set -euo pipefail
 packages=(cmake g++ make pkg-config libsystemc-dev libglm-dev libopenexr-dev catch2 zlib1g-dev
-          python3 python3-numpy python3-matplotlib)
+          python3 python3-numpy python3-matplotlib gtkwave)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

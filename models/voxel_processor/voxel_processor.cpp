@@ -42,6 +42,103 @@ VoxelProcessor::VoxelProcessor(sc_core::sc_module_name name, const VoxelProcesso
   tSocketP1.register_b_transport(this, &VoxelProcessor::b_transport);
 }
 
+struct VoxelProcessor::TraceState {
+  std::unique_ptr<VcdWriter> vcd;
+  std::uint64_t first = 0, last = 0;
+  int clk = 0, hold = 0, sync_stop = 0, vi_stop = 0, carries = 0, instruction_fifo = 0, result_fifo = 0;
+  int r3_cs = 0, r3_we_value = 0, r3_we_segment = 0, r3_mux = 0, r3_error = 0, r3_end = 0;
+  std::array<int, kBankCount> r3_address{};
+  std::array<int, kStageFifoWrite + 1> cv{}, valid{};  // per stage: the copy of the chip that works there
+  std::array<int, kStageLut + 1> si_cv{};
+};
+
+VoxelProcessor::~VoxelProcessor() { finish_tracing(); }
+
+void VoxelProcessor::enable_tracing(const std::string& path, std::uint64_t first, std::uint64_t last) {
+  auto t = std::make_unique<TraceState>();
+  t->vcd = std::make_unique<VcdWriter>(path, "voxel_processor");
+  t->first = first;
+  t->last = last;
+  VcdWriter& w = *t->vcd;
+  t->clk = w.add("clk", 1);
+  t->hold = w.add("hold", 1);
+  t->sync_stop = w.add("sync_stop", 1);
+  t->vi_stop = w.add("vi_stop", 1);
+  t->carries = w.add("carries_vi_to_ag", 3);
+  t->instruction_fifo = w.add("instruction_fifo_fill", 4);
+  t->result_fifo = w.add("result_fifo_fill", 5);
+  w.begin_scope("address_generator");
+  for (int k = kStageIssue; k <= kStageSelect; ++k) {
+    t->cv[static_cast<std::size_t>(k)] = w.add("stage" + std::to_string(k) + "_cv", ControlVector::kBits);
+    t->valid[static_cast<std::size_t>(k)] = w.add("stage" + std::to_string(k) + "_valid", 1);
+  }
+  w.end_scope();
+  w.begin_scope("r3");
+  t->r3_cs = w.add("cs", kBankCount);
+  t->r3_we_value = w.add("we_value", kBankCount);
+  t->r3_we_segment = w.add("we_segment", kBankCount);
+  t->r3_mux = w.add("mux_select", 3);
+  t->r3_error = w.add("error", 1);
+  t->r3_end = w.add("end_of_segment", 1);
+  for (int b = 0; b < kBankCount; ++b)
+    t->r3_address[static_cast<std::size_t>(b)] = w.add("bank" + std::to_string(b) + "_address", geometry_.address_bits);
+  w.end_scope();
+  w.begin_scope("voxel_interpolator");
+  for (int k = kStageMux; k <= kStageFifoWrite; ++k) {
+    t->cv[static_cast<std::size_t>(k)] = w.add("stage" + std::to_string(k) + "_cv", ControlVector::kBits);
+    t->valid[static_cast<std::size_t>(k)] = w.add("stage" + std::to_string(k) + "_valid", 1);
+  }
+  w.end_scope();
+  w.begin_scope("segment_interpolator");
+  for (int k = kStageSiMux; k <= kStageLut; ++k)
+    t->si_cv[static_cast<std::size_t>(k)] = w.add("stage" + std::to_string(k) + "_cv", ControlVector::kBits);
+  w.end_scope();
+  trace_ = std::move(t);
+}
+
+std::uint64_t VoxelProcessor::finish_tracing() {
+  if (!trace_) return 0;
+  trace_->vcd->close();
+  const std::uint64_t bytes = trace_->vcd->bytes_written();
+  trace_.reset();
+  return bytes;
+}
+
+void VoxelProcessor::trace_cycle(bool hold, bool sync_stop, bool vi_stop, const std::array<std::uint8_t, 3>& carries) {
+  TraceState& s = *trace_;
+  const std::uint64_t c = cycle_ - 1;  // the cycle just simulated
+  if (c < s.first || c > s.last) return;
+  VcdWriter& w = *s.vcd;
+  const std::uint64_t period_ps = static_cast<std::uint64_t>(params_.clock_period_ns * 1000.0 + 0.5);
+  w.time(c * period_ps);
+  w.set(s.clk, 1);
+  w.set(s.hold, hold);
+  w.set(s.sync_stop, sync_stop);
+  w.set(s.vi_stop, vi_stop);
+  w.set(s.carries, static_cast<std::uint64_t>(carries[0] | carries[1] << 1 | carries[2] << 2));
+  w.set(s.instruction_fifo, static_cast<std::uint64_t>(ag_.fifo_count()));
+  w.set(s.result_fifo, static_cast<std::uint64_t>(vi_.result_count()));
+  const MemoryCommand& q = r3_.q();
+  w.set(s.r3_cs, q.cs);
+  w.set(s.r3_we_value, q.we_value);
+  w.set(s.r3_we_segment, q.we_segment);
+  w.set(s.r3_mux, q.mux_select);
+  w.set(s.r3_error, q.error);
+  w.set(s.r3_end, q.end_of_segment);
+  for (int b = 0; b < kBankCount; ++b)
+    w.set(s.r3_address[static_cast<std::size_t>(b)], q.cs >> b & 1 ? q.address[static_cast<std::size_t>(b)] : 0);
+  const std::uint64_t t = t_ - (hold ? 0 : 1);  // the pipeline cycle the stages worked in
+  for (int k = kStageIssue; k <= kStageFifoWrite; ++k) {
+    if (k == kStageMemory) continue;
+    const ControlVector cv = k <= kStageSelect ? ag_.stage_cv(t, k) : vi_.stage_cv(t, k);
+    w.set(s.cv[static_cast<std::size_t>(k)], cv.bits());
+    w.set(s.valid[static_cast<std::size_t>(k)], cv.valid());
+  }
+  for (int k = kStageSiMux; k <= kStageLut; ++k) w.set(s.si_cv[static_cast<std::size_t>(k)], si_.stage_cv(t, k).bits());
+  w.time(c * period_ps + period_ps / 2);
+  w.set(s.clk, 0);
+}
+
 bool VoxelProcessor::push(const Instruction& in) {
   if (in.op == Opcode::FifoClock) {
     flush();
@@ -124,6 +221,7 @@ void VoxelProcessor::step() {
   ++cycle_;
   if (vi_.hold(t_)) {  // the result FIFO is full and a record waits: every stage holds (docs)
     ++hold_cycles_;
+    if (trace_) trace_cycle(true, false, vi_.stop_out(), {0, 0, 0});
     return;
   }
   const std::uint64_t t = t_;
@@ -163,6 +261,7 @@ void VoxelProcessor::step() {
   ag_.clock_stop_input(vi_stop);
   vi_.clock_outputs();
   ++t_;
+  if (trace_) trace_cycle(false, sync_stop, vi_stop, carries);
 }
 
 void VoxelProcessor::check_lockstep(const IssueDecision& a, const IssueDecision& v, const IssueDecision& s) {

@@ -19,6 +19,7 @@
 
 #include "common/config.hpp"
 #include "common/formats.hpp"
+#include "output/vcd_writer.hpp"
 #include "voxel_processor/address_generator/address_generator.hpp"
 #include "voxel_processor/r3_register/r3_register.hpp"
 #include "voxel_processor/segment_interpolator/segment_interpolator.hpp"
@@ -52,6 +53,7 @@ class VoxelProcessor : public sc_core::sc_module {
   tlm_utils::simple_target_socket<VoxelProcessor> tSocketP1;
 
   VoxelProcessor(sc_core::sc_module_name name, const VoxelProcessorParams& params);
+  ~VoxelProcessor() override;
 
   // ---- Direct interface (what a port write of the OPCODE register does) ----
   bool instruction_fifo_full() const { return ag_.fifo_full(); }
@@ -86,6 +88,13 @@ class VoxelProcessor : public sc_core::sc_module {
   const VoxelProcessorParams& params() const { return params_; }
   VoxelValue threshold() const { return vi_.threshold(); }
 
+  // Waveforms: from now on, cycles first..last (inclusive) go to a VCD file. The file is
+  // finished by finish_tracing() or the destructor. Tracing off costs one test per cycle.
+  void enable_tracing(const std::string& vcd_path, std::uint64_t first_cycle = 0,
+                      std::uint64_t last_cycle = ~0ull);
+  // Closes the file; returns the bytes written.
+  std::uint64_t finish_tracing();
+
   struct ChipPins {
     std::string chip;
     std::vector<std::pair<std::string, int>> groups;
@@ -97,6 +106,8 @@ class VoxelProcessor : public sc_core::sc_module {
   void b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
   void catch_up(const sc_core::sc_time& now);
   void check_lockstep(const IssueDecision& a, const IssueDecision& v, const IssueDecision& s);
+  struct TraceState;
+  void trace_cycle(bool hold, bool sync_stop, bool vi_stop, const std::array<std::uint8_t, 3>& carries);
   std::uint32_t read_register(std::uint32_t address);
   void write_register(std::uint32_t address, std::uint32_t data, sc_core::sc_time& delay, bool& ok);
 
@@ -123,6 +134,8 @@ class VoxelProcessor : public sc_core::sc_module {
     int bit;
   };
   std::optional<Upset> upset_;
+
+  std::unique_ptr<TraceState> trace_;
 
   // Port register file (operand latches and sticky status).
   std::array<std::uint32_t, 16> operand_regs_{};

@@ -51,6 +51,11 @@ class AddressGenerator : public sc_core::sc_module {
   const Geometry& geometry() const { return geometry_; }
 
   // Explicit pins, for the pin report (their widths are in chip_wires.hpp).
+  // The control vector the access in `stage` carries during pipeline cycle t (for waveforms).
+  ControlVector stage_cv(std::uint64_t t, int stage) const {
+    return t + 1 >= static_cast<std::uint64_t>(stage) ? slot(t - static_cast<std::uint64_t>(stage - 1)).cv : ControlVector{};
+  }
+
   struct PinGroup {
     const char* name;
     int count;

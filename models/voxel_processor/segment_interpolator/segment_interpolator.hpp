@@ -52,6 +52,11 @@ class SegmentInterpolator : public sc_core::sc_module {
   const Controller& controller() const { return controller_; }
   const std::array<LutEntry, kSegmentCount>& lut() const { return lut_; }
 
+  // The control vector the access in `stage` carries during pipeline cycle t (for waveforms).
+  ControlVector stage_cv(std::uint64_t t, int stage) const {
+    return t + 1 >= static_cast<std::uint64_t>(stage) ? slot(t - static_cast<std::uint64_t>(stage - 1)).cv : ControlVector{};
+  }
+
   struct PinGroup {
     const char* name;
     int count;

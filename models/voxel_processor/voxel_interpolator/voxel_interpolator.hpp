@@ -71,6 +71,11 @@ class VoxelInterpolator : public sc_core::sc_module {
   const Controller& controller() const { return controller_; }
   VoxelValue threshold() const { return threshold_; }
 
+  // The control vector the access in `stage` carries during pipeline cycle t (for waveforms).
+  ControlVector stage_cv(std::uint64_t t, int stage) const {
+    return t + 1 >= static_cast<std::uint64_t>(stage) ? slot(t - static_cast<std::uint64_t>(stage - 1)).cv : ControlVector{};
+  }
+
   struct PinGroup {
     const char* name;
     int count;

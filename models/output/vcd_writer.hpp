@@ -1,0 +1,49 @@
+// A value-change-dump writer for the voxel processor's cycle loop. SystemC's own sc_trace
+// samples signals when the kernel's time advances; the pipeline advances in its own loop without
+// kernel time steps, so it records its wires here, cycle by cycle, and only while tracing.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace div2a {
+
+class VcdWriter {
+ public:
+  // Opens `path` for writing; throws std::runtime_error naming the file if it cannot.
+  VcdWriter(const std::string& path, const std::string& top_scope);
+  ~VcdWriter();
+  VcdWriter(const VcdWriter&) = delete;
+  VcdWriter& operator=(const VcdWriter&) = delete;
+
+  // Declaration phase: scopes and variables, before the first sample.
+  void begin_scope(const std::string& name);
+  void end_scope();
+  int add(const std::string& name, int width);  // returns the variable's handle
+
+  // Sample phase: set values for one time (picoseconds), then the writer emits only changes.
+  void time(std::uint64_t ps);
+  void set(int handle, std::uint64_t value);
+  void close();
+  std::uint64_t bytes_written() const { return bytes_; }
+
+ private:
+  void emit(int handle);
+  void write(const char* s, std::size_t n);
+  struct Var {
+    std::string id;
+    int width;
+    std::uint64_t value;
+    bool known;
+  };
+  std::FILE* file_ = nullptr;
+  std::string path_;
+  std::vector<Var> vars_;
+  bool header_done_ = false;
+  std::uint64_t bytes_ = 0;
+  std::string pending_time_;
+};
+
+}  // namespace div2a
