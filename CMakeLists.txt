@@ -69,7 +69,7 @@ target_compile_options(div2a_voxel_processor PRIVATE ${DIV2A_WARNINGS})
 
 # ---- The div2a command (main job) ----
 add_executable(div2a models/cli/div2a.cpp)
-target_link_libraries(div2a PRIVATE div2a_golden div2a_volume)
+target_link_libraries(div2a PRIVATE div2a_golden div2a_voxel_processor div2a_volume)
 target_compile_options(div2a PRIVATE ${DIV2A_WARNINGS})
 
 # ---- Benchmarks: separate targets, never registered with CTest ----

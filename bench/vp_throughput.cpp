@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -33,7 +34,7 @@ int sc_main(int argc, char** argv) {
     int clen, p, ilv, processor;
     std::size_t count;
   };
-  for (const Stream& st : {Stream{"mixed, 128^3, p 4", 128, 4, 1, 1, 400000}, Stream{"mixed, 256^3, p 16", 256, 16, 1, 5, 400000}}) {
+  for (const Stream& st : {Stream{"mixed 128^3 p4", 128, 4, 1, 1, 400000}, Stream{"mixed 256^3 p16", 256, 16, 1, 5, 400000}}) {
     vptest::fresh_simcontext();
     vp::VoxelProcessorParams params;
     params.memory.clen = st.clen;
@@ -68,11 +69,23 @@ int sc_main(int argc, char** argv) {
       }
     }
     rows.push_back({st.name, program.size(), cycles, records, best_model, best_golden});
+    if (st.clen == 128) {
+      // Tracing on over a window of 50,000 cycles in the middle of the stream.
+      const std::string vcd = "/tmp/div2a_bench_window.vcd";
+      model.enable_tracing(vcd, model.cycle() + cycles / 2, model.cycle() + cycles / 2 + 49999);
+      auto t0 = std::chrono::steady_clock::now();
+      const auto got = vptest::drive(model, program);
+      const double s = seconds_since(t0);
+      const std::uint64_t bytes = model.finish_tracing();
+      std::remove(vcd.c_str());
+      rows.push_back({std::string(st.name) + " with a VCD of 50k cycles (" + std::to_string(bytes / 1000000) + " MB)",
+                      program.size(), got.cycles, got.records.size(), s, best_golden});
+    }
   }
-  std::printf("%-20s %12s %12s %10s %10s %14s %8s\n", "stream", "instructions", "cycles", "model s", "golden s",
+  std::printf("%-48s %12s %12s %10s %10s %14s %8s\n", "stream", "instructions", "cycles", "model s", "golden s",
               "cycles/s", "ratio");
   for (const Row& r : rows)
-    std::printf("%-20s %12llu %12llu %10.3f %10.3f %14.3e %8.2f\n", r.stream.c_str(),
+    std::printf("%-48s %12llu %12llu %10.3f %10.3f %14.3e %8.2f\n", r.stream.c_str(),
                 static_cast<unsigned long long>(r.instructions), static_cast<unsigned long long>(r.cycles), r.model_s,
                 r.golden_s, r.cycles / r.model_s, r.model_s / r.golden_s);
   if (csv) {

@@ -6,3 +6,4 @@ build=${DIV2A_BUILD_DIR:-$root/build}
 "$root/scripts/build.sh" >&2
 mkdir -p "$root/results/perf"
 "$build/bench_golden_throughput" "$root/results/perf/golden_throughput.csv"
+"$build/bench_vp_throughput" "$root/results/perf/vp_throughput.csv" 2> >(grep -v -E 'SystemC 2|Copyright|RESERVED|^$' >&2)

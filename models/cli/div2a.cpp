@@ -1,7 +1,9 @@
-// div2a: the main job. Until the SystemC machine exists (issues 3 and 4) it runs the golden
-// voxel processor of one image processor on a generated volume: loads it through store
-// instructions, casts rays with search (previewing) and trace1 (shading) and prints what it
-// computed and the cycles the paper's formulas give for it.
+// div2a: the main job. Until the machine model exists it runs the voxel processor of one image
+// processor on a generated volume, twice: the golden reference decides the instruction stream
+// (stores of the whole volume, the lookup table, the threshold, then per ray a search and, where
+// the threshold is exceeded, a trace1 from that point), and the SystemC voxel processor runs the
+// same stream. It prints what was computed, checks every record of the model against the golden
+// and the model's cycles against the paper's formulas, and shows the pin report.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +16,7 @@
 #include "golden/addressing.hpp"
 #include "golden/instruction_timing.hpp"
 #include "golden/voxel_processor_golden.hpp"
+#include "voxel_processor/voxel_processor.hpp"
 #include "volume/generators.hpp"
 
 using namespace div2a;
@@ -27,6 +30,7 @@ struct Options {
   std::uint32_t seed = 1;
   std::string volume = "sphere";
   VoxelValue threshold = 1024;
+  std::string vcd;  // optional waveform of the first rays
 };
 
 [[noreturn]] void usage_error(const std::string& message) {
@@ -48,10 +52,12 @@ long parse_int(const char* key, const char* text, long lo, long hi) {
 void print_help() {
   std::printf(
       "usage: div2a [--clen N] [--p P] [--ilv I] [--proc K] [--rays R] [--seed S]\n"
-      "             [--volume sphere|smooth|random] [--threshold T]\n"
-      "Runs the golden voxel processor of image processor K on a generated volume: loads it with\n"
-      "store instructions, casts R rays (search, then trace1 from where the threshold is\n"
-      "exceeded) and prints the results and the blocking cycles of section 3.8.\n");
+      "             [--volume sphere|smooth|random] [--threshold T] [--vcd FILE]\n"
+      "Runs the voxel processor of image processor K on a generated volume, in the golden\n"
+      "reference and in the SystemC model: loads it with store instructions, casts R rays\n"
+      "(search, then trace1 from where the threshold is exceeded), compares every result record\n"
+      "and the cycles with the paper's formulas (section 3.8), and prints the pin report.\n"
+      "--vcd writes a waveform of the first 2000 cycles of the rays.\n");
 }
 
 Options parse(int argc, char** argv) {
@@ -71,6 +77,7 @@ Options parse(int argc, char** argv) {
     else if (a == "--rays") o.rays = static_cast<int>(parse_int("--rays", v, 1, 1 << 24));
     else if (a == "--seed") o.seed = static_cast<std::uint32_t>(parse_int("--seed", v, 0, 0x7fffffff));
     else if (a == "--threshold") o.threshold = static_cast<VoxelValue>(parse_int("--threshold", v, 0, kValueMax));
+    else if (a == "--vcd") o.vcd = v;
     else if (a == "--volume") {
       o.volume = v;
       if (o.volume != "sphere" && o.volume != "smooth" && o.volume != "random")
@@ -84,48 +91,70 @@ Options parse(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int sc_main(int argc, char** argv) {
   const Options o = parse(argc, argv);
   try {
     const Geometry g = make_geometry(o.config);
     golden::GoldenVoxelProcessor vp(o.config, o.processor);
+    vp::VoxelProcessorParams params;
+    params.memory = o.config;
+    params.processor = o.processor;
+    vp::VoxelProcessor model("voxel_processor", params);
     const Volume volume = o.volume == "sphere"   ? make_sphere_volume(g.clen)
                           : o.volume == "smooth" ? make_smooth_volume(g.clen, o.seed)
                                                  : make_random_volume(g.clen, o.seed);
 
-    std::printf("DIV2A golden voxel processor: clen %d, p %d, ilv %d, sclen %d, processor %d\n", g.clen, g.p,
-                g.ilv, g.sclen, o.processor);
+    std::printf("DIV2A voxel processor: clen %d, p %d, ilv %d, sclen %d, processor %d\n", g.clen, g.p, g.ilv, g.sclen,
+                o.processor);
     std::printf("  memory: %u own subcubes, bank depth %u words (%d address bits): own %u + replicated %u words per bank\n",
                 g.own_subcubes, g.bank_depth, g.address_bits, g.own_words, g.replicated_words);
 
+    // The instruction stream, decided by the golden reference as the DSP would decide it.
     const auto t0 = std::chrono::steady_clock::now();
+    std::vector<Instruction> load;
+    load.reserve(volume.value.size());
+    for (int z = 0; z < g.clen; ++z)
+      for (int y = 0; y < g.clen; ++y)
+        for (int x = 0; x < g.clen; ++x) {
+          Instruction st;
+          st.op = Opcode::StoreBoth;
+          st.voxel = Voxel3{x, y, z};
+          st.value = volume.value_at(st.voxel);
+          st.segment = volume.segment_at(st.voxel);
+          load.push_back(st);
+        }
     const std::uint64_t kept = vp.load(volume);
-    const std::uint64_t presented = static_cast<std::uint64_t>(g.clen) * g.clen * g.clen;
-    std::printf("  load: %llu voxels presented, %llu stored (%.1f%% of the volume), %llu store cycles\n",
-                static_cast<unsigned long long>(presented), static_cast<unsigned long long>(kept),
-                100.0 * kept / presented, static_cast<unsigned long long>(presented));
+    std::printf("  load: %zu voxels presented, %llu stored (%.1f%% of the volume), %zu store cycles\n", load.size(),
+                static_cast<unsigned long long>(kept), 100.0 * kept / load.size(), load.size());
 
-    // Lookup table: segment s gets a colour ramp and opacity; then the previewing threshold.
-    for (int s = 0; s < kSegmentCount; ++s) {
+    std::vector<Instruction> rays;
+    std::vector<ResultRecord> want;
+    auto golden_run = [&](const Instruction& in) {
+      rays.push_back(in);
+      const std::size_t before = want.size();
+      vp.execute(in, want);
+      return want.size() - before;
+    };
+    for (int s = 0; s < kSegmentCount; ++s) {  // segment s: a colour ramp and a constant opacity
       Instruction w;
       w.op = Opcode::LutWrite;
       w.lut_index = static_cast<std::uint8_t>(s);
       w.lut = LutEntry{static_cast<std::uint8_t>(s), static_cast<std::uint8_t>(255 - s), 128,
                        static_cast<std::uint8_t>(s == 0 ? 0 : 64), 32};
-      vp.execute(w);
+      golden_run(w);
     }
     Instruction thr;
     thr.op = Opcode::LoadThreshold;
     thr.value = o.threshold;
-    vp.execute(thr);
+    golden_run(thr);
+    const std::size_t first_ray_instruction = rays.size();
 
     // Rays: random start points in the processor's own subcubes, random directions, step 1/2.
     std::mt19937 rng(o.seed);
     std::uniform_int_distribution<int> coord(0, g.clen * kCoordOne - 1);
     std::normal_distribution<double> dir(0.0, 1.0);
-    std::uint64_t search_points = 0, trace_points = 0, exceeded = 0, invalid = 0, cycles = 0;
+    std::uint64_t search_points = 0, trace_points = 0, exceeded = 0, invalid = 0, formula_cycles = 0;
     std::uint64_t value_sum = 0;
-    std::vector<ResultRecord> out;
     int started = 0;
     while (started < o.rays) {
       Instruction s;
@@ -138,9 +167,8 @@ int main(int argc, char** argv) {
       s.increment = FixedPoint3{static_cast<FixedCoord>(std::lround(d[0] / len * kCoordOne)),
                                 static_cast<FixedCoord>(std::lround(d[1] / len * kCoordOne)),
                                 static_cast<FixedCoord>(std::lround(d[2] / len * kCoordOne))};
-      out.clear();
-      vp.execute(s, out);
-      const ResultRecord& end = out.back();
+      golden_run(s);
+      const ResultRecord end = want.back();
       golden::RayOutcome outcome;
       outcome.n = vp.segment_length(s.point, s.increment);
       if (end.flags & kFlagThresholdExceeded) {
@@ -152,33 +180,83 @@ int main(int argc, char** argv) {
         Instruction t = s;
         t.op = Opcode::Trace1;
         for (std::uint32_t k = 1; k < end.count; ++k) t.point = golden::advance(t.point, t.increment);
-        out.clear();
-        vp.execute(t, out);
+        const std::size_t first = want.size();
+        golden_run(t);
         golden::RayOutcome tr;
-        tr.n = out.back().count;
-        cycles += golden::blocking_cycles(Opcode::Trace1, tr);
-        for (std::size_t k = 0; k + 1 < out.size(); ++k) {
-          value_sum += out[k].value;
-          if (out[k].flags & kFlagGradientInvalid) ++invalid;
+        tr.n = want.back().count;
+        formula_cycles += golden::blocking_cycles(Opcode::Trace1, tr);
+        for (std::size_t k = first; k + 1 < want.size(); ++k) {
+          value_sum += want[k].value;
+          if (want[k].flags & kFlagGradientInvalid) ++invalid;
         }
         trace_points += tr.n;
       } else {
         search_points += end.count;
       }
-      cycles += golden::blocking_cycles(Opcode::Search, outcome);
+      formula_cycles += golden::blocking_cycles(Opcode::Search, outcome);
     }
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double golden_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("  rays: %d started, %llu exceeded the threshold %u, %llu points previewed, %llu traced with gradient\n",
                 started, static_cast<unsigned long long>(exceeded), o.threshold,
                 static_cast<unsigned long long>(search_points), static_cast<unsigned long long>(trace_points));
     std::printf("  traced values: mean %.1f, %llu gradients invalid (must be 0 inside own subcubes)\n",
-                trace_points ? static_cast<double>(value_sum) / trace_points : 0.0,
-                static_cast<unsigned long long>(invalid));
-    std::printf("  blocking cycles (paper 3.8) for the rays: %llu = %.3f ms at 40 MHz\n",
-                static_cast<unsigned long long>(cycles), cycles * 25e-9 * 1e3);
-    std::printf("  wall time %.3f s\n", wall);
-    return invalid == 0 ? 0 : 1;
+                trace_points ? static_cast<double>(value_sum) / trace_points : 0.0, static_cast<unsigned long long>(invalid));
+
+    // The same stream through the SystemC model.
+    const auto t1 = std::chrono::steady_clock::now();
+    std::vector<ResultRecord> got;
+    got.reserve(want.size());
+    std::vector<vp::IssueEvent> issues;
+    auto drive = [&](const std::vector<Instruction>& program) {
+      std::size_t next = 0;
+      while (true) {
+        while (next < program.size() && model.push(program[next])) ++next;
+        if (next == program.size() && model.idle() && model.result_count() == 0) return;
+        model.step();
+        while (model.result_count() > 0) {
+          got.push_back(model.result_head());
+          model.flush();
+        }
+      }
+    };
+    drive(load);
+    const std::uint64_t load_cycles = model.cycle();
+    if (!o.vcd.empty()) model.enable_tracing(o.vcd, model.cycle(), model.cycle() + 1999);
+    model.set_issue_log(&issues);
+    drive(rays);
+    model.set_issue_log(nullptr);
+    const std::uint64_t vcd_bytes = model.finish_tracing();
+    const double model_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    std::size_t mismatches = got.size() == want.size() ? 0 : 1;
+    for (std::size_t i = 0; i < std::min(got.size(), want.size()); ++i) mismatches += got[i] != want[i];
+    const std::uint64_t ray_cycles =
+        issues.size() > first_ray_instruction ? issues.back().cycle - issues[first_ray_instruction].cycle : 0;
+    // The last instruction's own blocking time is not inside the measured span: take it off.
+    const Instruction& last = rays.back();
+    golden::RayOutcome last_outcome;
+    last_outcome.n = vp.segment_length(last.point, last.increment);
+    if (last.op == Opcode::Search && (want.back().flags & kFlagThresholdExceeded)) {
+      last_outcome.threshold_exceeded = true;
+      last_outcome.m = want.back().count;
+    }
+    const std::uint64_t formula_span = formula_cycles - golden::blocking_cycles(last.op, last_outcome);
+    std::printf("  SystemC model: %zu records, %s; load %llu cycles; rays %llu cycles from first to last issue,\n"
+                "                 paper's formulas give %llu (%s); %.3f ms at 40 MHz\n",
+                got.size(), mismatches == 0 ? "all bit-identical to the golden reference" : "MISMATCHES against the golden",
+                static_cast<unsigned long long>(load_cycles), static_cast<unsigned long long>(ray_cycles),
+                static_cast<unsigned long long>(formula_span), ray_cycles == formula_span ? "equal" : "DIFFERENT",
+                ray_cycles * 25e-9 * 1e3);
+    std::printf("  wall time: golden %.3f s, SystemC model %.3f s (%.2f M cycles/s)\n", golden_wall, model_wall,
+                model.cycle() / model_wall / 1e6);
+    if (vcd_bytes) std::printf("  waveform: %s, %llu bytes\n", o.vcd.c_str(), static_cast<unsigned long long>(vcd_bytes));
+    std::printf("  pins (signal pins, paper with power pins: AG 244, VI 190, SI 148):");
+    for (const auto& chip : model.pin_report()) std::printf(" %s %d;", chip.chip.c_str(), chip.signal_pins);
+    std::printf("\n");
+    return mismatches == 0 && invalid == 0 && ray_cycles == formula_span ? 0 : 1;
   } catch (const ConfigError& e) {
+    std::fprintf(stderr, "div2a: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
     std::fprintf(stderr, "div2a: %s\n", e.what());
     return 2;
   }

@@ -245,7 +245,8 @@ void VoxelProcessor::step() {
     vi_.memory_input(t, cmd, data);
     si_.memory_input(t, cmd, data);
   }
-  r3_.clock(ag_.stage3(t));
+  ag_.stage3(t, r3_.d());
+  r3_.clock();
   ag_.stage2(t);
   std::array<std::uint8_t, 3> carries{};
   const IssueDecision dv = vi_.stage1(t, sync_stop, carries);

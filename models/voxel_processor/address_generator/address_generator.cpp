@@ -234,15 +234,17 @@ void AddressGenerator::stage2(std::uint64_t t) {
   s.cv.set_flag(ControlVector::kError, error);
 }
 
-MemoryCommand AddressGenerator::stage3(std::uint64_t t) {
-  MemoryCommand cmd;
-  if (t < kStageSelect - kStageIssue) return cmd;
+void AddressGenerator::stage3(std::uint64_t t, MemoryCommand& cmd) {
+  cmd.cs = cmd.we_value = cmd.we_segment = 0;
+  cmd.valid = cmd.error = cmd.gradient_error = cmd.end_of_segment = false;
+  cmd.mux_select = 0;
+  if (t < kStageSelect - kStageIssue) return;
   Slot& s = slot(t - (kStageSelect - kStageIssue));
-  if (!s.cv.valid()) return cmd;
+  if (!s.cv.valid()) return;
   if (s.cv.flag(ControlVector::kFirst)) segment_ended_ = false;
   if (segment_ended_) {  // points made after the end of the segment are nulled
     s.cv.set_flag(ControlVector::kValid, false);
-    return cmd;
+    return;
   }
   if (s.cv.flag(ControlVector::kRay) && s.cv.gradient_point() == 0 && !s.own_point) {
     s.cv.set_flag(ControlVector::kEndOfSegment);
@@ -259,22 +261,27 @@ MemoryCommand AddressGenerator::stage3(std::uint64_t t) {
   cmd.error = s.cv.flag(ControlVector::kError);
   cmd.gradient_error = s.cv.flag(ControlVector::kGradientError);
   cmd.end_of_segment = s.cv.flag(ControlVector::kEndOfSegment);
-  if (cmd.error || cmd.end_of_segment) return cmd;  // chip selects stay off
+  if (cmd.error || cmd.end_of_segment) return;  // chip selects stay off
   const ControlVector::Access acc = s.cv.access();
-  if (acc == ControlVector::kNoAccess) return cmd;
+  if (acc == ControlVector::kNoAccess) return;
   if (s.all_own) {  // scl . zls . yls . xls, with xls + 1 for the voxels at x + 1 of an odd base (3.4)
     const std::uint32_t scl =
         (static_cast<std::uint32_t>(s.axis[0][0].t) + (static_cast<std::uint32_t>(s.axis[1][0].t) << shift_n_) +
          (static_cast<std::uint32_t>(s.axis[2][0].t) << (2 * shift_n_))) >> shift_p_;
     const std::uint32_t block = scl << (3 * shift_h_);
+    // Each axis contributes one of two address fields, for the base and for base + 1.
+    const std::uint32_t fx[2] = {static_cast<std::uint32_t>(s.axis[0][0].ls), static_cast<std::uint32_t>(s.axis[0][1].ls)};
+    const std::uint32_t fy[2] = {static_cast<std::uint32_t>(s.axis[1][0].ls) << shift_h_,
+                                 static_cast<std::uint32_t>(s.axis[1][1].ls) << shift_h_};
+    const std::uint32_t fz[2] = {block | static_cast<std::uint32_t>(s.axis[2][0].ls) << (2 * shift_h_),
+                                 block | static_cast<std::uint32_t>(s.axis[2][1].ls) << (2 * shift_h_)};
     cmd.cs = 0xFF;
+    const int mux = cmd.mux_select;
     for (int b = 0; b < kBankCount; ++b) {
-      const int d = b ^ static_cast<int>(cmd.mux_select);
-      cmd.address[static_cast<std::size_t>(b)] =
-          block | static_cast<std::uint32_t>(s.axis[2][(d >> 2) & 1].ls) << (2 * shift_h_) |
-          static_cast<std::uint32_t>(s.axis[1][(d >> 1) & 1].ls) << shift_h_ | static_cast<std::uint32_t>(s.axis[0][d & 1].ls);
+      const int d = b ^ mux;
+      cmd.address[static_cast<std::size_t>(b)] = fz[(d >> 2) & 1] | fy[(d >> 1) & 1] | fx[d & 1];
     }
-    return cmd;
+    return;
   }
   for (int b = 0; b < kBankCount; ++b) {
     const int r = s.region[static_cast<std::size_t>(b)];
@@ -288,7 +295,7 @@ MemoryCommand AddressGenerator::stage3(std::uint64_t t) {
       if (s.cv.flag(ControlVector::kWriteSegment)) cmd.we_segment |= static_cast<std::uint8_t>(1u << b);
     }
   }
-  return cmd;
+  return;
 }
 
 }  // namespace div2a::vp

@@ -41,7 +41,7 @@ class AddressGenerator : public sc_core::sc_module {
   // The scheduler's synchronisation wire for this cycle, from registers only: the stage-2
   // register's out-of-subcube bit of the active ray, or the VI's stop (registered at the input).
   bool sync_stop(std::uint64_t t) const;
-  MemoryCommand stage3(std::uint64_t t);  // returns R3's inputs
+  void stage3(std::uint64_t t, MemoryCommand& r3_inputs);
   void stage2(std::uint64_t t);
   IssueDecision stage1(std::uint64_t t, bool sync_stop, const std::array<std::uint8_t, 3>& carries);
   void clock_stop_input(bool vi_stop) { stop_in_ = vi_stop; }  // the AG's input register

@@ -5,6 +5,8 @@
 // clock period (the timing model), which is why it is a parameter here.
 #pragma once
 
+#include <utility>
+
 #include <systemc>
 
 #include "voxel_processor/chip_wires.hpp"
@@ -17,13 +19,14 @@ class R3Register : public sc_core::sc_module {
  public:
   R3Register(sc_core::sc_module_name name, R3Placement placement)
       : sc_core::sc_module(name), placement_(placement) {}
-  void clock(const MemoryCommand& d) { q_ = d; }  // end of stage 3
+  MemoryCommand& d() { return d_; }               // stage 3 drives R3's inputs
+  void clock() { std::swap(d_, q_); }              // end of stage 3 (d is rewritten every cycle)
   const MemoryCommand& q() const { return q_; }   // drives the banks in stage 4
   R3Placement placement() const { return placement_; }
 
  private:
   R3Placement placement_;
-  MemoryCommand q_{};
+  MemoryCommand d_{}, q_{};
 };
 
 }  // namespace div2a::vp

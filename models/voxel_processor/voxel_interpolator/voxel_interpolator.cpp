@@ -45,6 +45,7 @@ IssueDecision VoxelInterpolator::stage1(std::uint64_t t, bool sync_stop, std::ar
   Slot& s = slot(t);
   s.cv = d.cv;
   s.gradient = false;
+  s.tree = false;
   if (!d.cv.valid()) return d;
   if (d.pop) {
     current_ = fifo_[static_cast<std::size_t>(fifo_head_)];
@@ -75,6 +76,8 @@ void VoxelInterpolator::memory_input(std::uint64_t t, const MemoryCommand& ag, c
   s.cv.set_flag(ControlVector::kEndOfSegment, ag.end_of_segment);
   s.cv.set(ControlVector::kMuxSelect, ag.mux_select, 3);
   s.bank = data.value;
+  const auto acc = s.cv.access();
+  s.tree = ag.valid && (acc == ControlVector::kOctetRead || acc == ControlVector::kVoxelRead);
 }
 
 void VoxelInterpolator::end_record(Slot& s, std::uint8_t flags, VoxelValue value, bool stop) {
@@ -278,10 +281,8 @@ void VoxelInterpolator::back_end(std::uint64_t t) {
   }
   // Stages 12..5: the interpolation tree, from its output back to the multiplexor.
   auto at = [&](int stage) -> Slot* {
-    if (t < static_cast<std::uint64_t>(stage - kStageIssue)) return nullptr;
-    Slot& s = slot(t - static_cast<std::uint64_t>(stage - kStageIssue));
-    const auto acc = s.cv.access();
-    return s.cv.valid() && (acc == ControlVector::kOctetRead || acc == ControlVector::kVoxelRead) ? &s : nullptr;
+    Slot& s = slot(t - static_cast<std::uint64_t>(stage - kStageIssue));  // the ring starts invalid
+    return s.tree ? &s : nullptr;
   };
   if (Slot* s = at(kStageTreeOut)) s->value = static_cast<VoxelValue>(s->z);
   if (Slot* s = at(kStageLerpZ + 1)) s->z = lerp_sum(s->y[0], s->z);
