@@ -68,7 +68,7 @@ target_link_libraries(div2a_voxel_processor PUBLIC div2a_common PkgConfig::SYSTE
 target_compile_options(div2a_voxel_processor PRIVATE ${DIV2A_WARNINGS})
 
 # ---- The div2a command (main job) ----
-add_executable(div2a models/cli/div2a.cpp)
+add_executable(div2a models/cli/div2a.cpp models/common/systemc_main.cpp)
 target_link_libraries(div2a PRIVATE div2a_golden div2a_voxel_processor div2a_volume)
 target_compile_options(div2a PRIVATE ${DIV2A_WARNINGS})
 
@@ -77,7 +77,7 @@ if(DIV2A_BUILD_BENCH)
   add_executable(bench_golden_throughput bench/golden_throughput.cpp)
   target_link_libraries(bench_golden_throughput PRIVATE div2a_golden div2a_volume)
   target_compile_options(bench_golden_throughput PRIVATE ${DIV2A_WARNINGS})
-  add_executable(bench_vp_throughput bench/vp_throughput.cpp)
+  add_executable(bench_vp_throughput bench/vp_throughput.cpp models/common/systemc_main.cpp)
   target_include_directories(bench_vp_throughput PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(bench_vp_throughput PRIVATE div2a_golden div2a_voxel_processor div2a_volume)
   target_compile_options(bench_vp_throughput PRIVATE ${DIV2A_WARNINGS})
@@ -90,6 +90,7 @@ if(DIV2A_BUILD_TESTS)
   include(Catch)
   add_executable(div2a_tests
     testbench/catch_sc_main.cpp
+    models/common/systemc_main.cpp
     testbench/test_config.cpp
     testbench/test_ring_and_subcubes.cpp
     testbench/test_replication_estimates.cpp
