@@ -9,14 +9,7 @@
 using namespace div2a;
 
 namespace {
-vp::VoxelProcessorParams params(int clen, int p, int ilv, int processor = 0) {
-  vp::VoxelProcessorParams q;
-  q.memory.clen = clen;
-  q.memory.p = p;
-  q.memory.ilv = ilv;
-  q.processor = processor;
-  return q;
-}
+using vptest::params;
 Instruction resample(int x, int y, int z) {
   Instruction in;
   in.op = Opcode::Resample;

@@ -10,14 +10,7 @@
 using namespace div2a;
 
 namespace {
-vp::VoxelProcessorParams params(int clen, int p, int ilv, int processor = 0) {
-  vp::VoxelProcessorParams q;
-  q.memory.clen = clen;
-  q.memory.p = p;
-  q.memory.ilv = ilv;
-  q.processor = processor;
-  return q;
-}
+using vptest::params;
 }  // namespace
 
 TEST_CASE("stores land in the banks exactly where the documented memory map says", "[vp][addressing]") {

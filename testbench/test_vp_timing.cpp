@@ -14,14 +14,7 @@
 using namespace div2a;
 
 namespace {
-vp::VoxelProcessorParams params(int clen, int p, int ilv, int processor = 0) {
-  vp::VoxelProcessorParams q;
-  q.memory.clen = clen;
-  q.memory.p = p;
-  q.memory.ilv = ilv;
-  q.processor = processor;
-  return q;
-}
+using vptest::params;
 Instruction make(Opcode op) {
   Instruction in;
   in.op = op;

@@ -11,6 +11,7 @@
 
 #include "common/formats.hpp"
 #include "common/volume.hpp"
+#include "voxel_processor/driver.hpp"
 #include "voxel_processor/voxel_processor.hpp"
 
 namespace vptest {
@@ -24,34 +25,16 @@ inline void fresh_simcontext() {
   sc_core::sc_default_global_context = sc_core::sc_curr_simcontext;
 }
 
-// Feeds the program as fast as the instruction FIFO takes it; reads every result as soon as it
-// is there unless `read_every` > 1 (then only every read_every-th cycle: a slow reader).
-struct DriveResult {
-  std::vector<ResultRecord> records;
-  std::uint64_t cycles = 0;
-  bool finished = false;
-};
-inline DriveResult drive(vp::VoxelProcessor& vp, const std::vector<Instruction>& program, int read_every = 1,
-                         std::uint64_t max_cycles = 1ull << 34) {
-  DriveResult r;
-  std::size_t next = 0;
-  const std::uint64_t start = vp.cycle();
-  while (vp.cycle() - start < max_cycles) {
-    while (next < program.size() && vp.push(program[next])) ++next;
-    if (next == program.size() && vp.idle() && vp.result_count() == 0) {
-      r.finished = true;
-      break;
-    }
-    vp.step();
-    if (read_every <= 1 || vp.cycle() % static_cast<std::uint64_t>(read_every) == 0)
-      while (vp.result_count() > 0) {
-        r.records.push_back(vp.result_head());
-        vp.flush();
-        if (read_every > 1) break;
-      }
-  }
-  r.cycles = vp.cycle() - start;
-  return r;
+using vp::DriveResult;
+using vp::drive;
+
+inline vp::VoxelProcessorParams params(int clen, int p, int ilv, int processor = 0) {
+  vp::VoxelProcessorParams q;
+  q.memory.clen = clen;
+  q.memory.p = p;
+  q.memory.ilv = ilv;
+  q.processor = processor;
+  return q;
 }
 
 inline std::vector<Instruction> load_program(const Volume& v) {

@@ -16,6 +16,7 @@
 #include "golden/addressing.hpp"
 #include "golden/instruction_timing.hpp"
 #include "golden/voxel_processor_golden.hpp"
+#include "voxel_processor/driver.hpp"
 #include "voxel_processor/voxel_processor.hpp"
 #include "volume/generators.hpp"
 
@@ -204,27 +205,15 @@ int sc_main(int argc, char** argv) {
 
     // The same stream through the SystemC model.
     const auto t1 = std::chrono::steady_clock::now();
-    std::vector<ResultRecord> got;
-    got.reserve(want.size());
     std::vector<vp::IssueEvent> issues;
-    auto drive = [&](const std::vector<Instruction>& program) {
-      std::size_t next = 0;
-      while (true) {
-        while (next < program.size() && model.push(program[next])) ++next;
-        if (next == program.size() && model.idle() && model.result_count() == 0) return;
-        model.step();
-        while (model.result_count() > 0) {
-          got.push_back(model.result_head());
-          model.flush();
-        }
-      }
-    };
-    drive(load);
+    const vp::DriveResult loaded = vp::drive(model, load);
     const std::uint64_t load_cycles = model.cycle();
     if (!o.vcd.empty()) model.enable_tracing(o.vcd, model.cycle(), model.cycle() + 1999);
     model.set_issue_log(&issues);
-    drive(rays);
+    const vp::DriveResult traced = vp::drive(model, rays);
     model.set_issue_log(nullptr);
+    std::vector<ResultRecord> got = loaded.records;
+    got.insert(got.end(), traced.records.begin(), traced.records.end());
     const std::uint64_t vcd_bytes = model.finish_tracing();
     const double model_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     std::size_t mismatches = got.size() == want.size() ? 0 : 1;

@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "common/formats.hpp"
+#include "voxel_processor/control_vector.hpp"
 
 namespace div2a::vp {
 
@@ -23,6 +24,22 @@ struct MemoryCommand {
   bool error = false;           // 1: not stored
   bool gradient_error = false;  // 1: a gradient point was not stored
   bool end_of_segment = false;  // 1: first point outside the own subcubes
+};
+
+// The VI's and SI's copies of the control vector take the AG's stage-2/3 decisions at their input
+// register (stage 4 to 5), from the wires beside the bank lines.
+inline void merge_ag_decisions(ControlVector& cv, const MemoryCommand& ag) {
+  cv.set_flag(ControlVector::kValid, ag.valid);
+  cv.set_flag(ControlVector::kError, ag.error);
+  cv.set_flag(ControlVector::kGradientError, ag.gradient_error);
+  cv.set_flag(ControlVector::kEndOfSegment, ag.end_of_segment);
+  cv.set(ControlVector::kMuxSelect, ag.mux_select, 3);
+}
+
+// A chip's signal pins of one kind, for the pin report.
+struct PinGroup {
+  const char* name;
+  int count;
 };
 
 // The bank data bus: 12 value lines to the VI and 8 segment lines to the SI per bank, driven by

@@ -72,7 +72,7 @@ AddressGenerator::AddressGenerator(sc_core::sc_module_name name, const Geometry&
         sum_mask_of_residue_[static_cast<std::size_t>(res)] |= static_cast<std::uint8_t>(1 << (s + 3));
 }
 
-std::vector<AddressGenerator::PinGroup> AddressGenerator::pins() const {
+std::vector<PinGroup> AddressGenerator::pins() const {
   const int per_bank = geometry_.address_bits + 3;  // address, CS, WE value, WE segment
   return {{"ports P0/P1 (data, address and control)", 2 * (kPortDataPins + kPortControlPins)},
           {"bank address, CS, WE value, WE segment (x8)", kBankCount * per_bank},
@@ -84,10 +84,6 @@ std::vector<AddressGenerator::PinGroup> AddressGenerator::pins() const {
           {"clock, reset", 2}};
 }
 
-void AddressGenerator::push(const AgOperands& op) {
-  fifo_[static_cast<std::size_t>((fifo_head_ + fifo_count_) % kInstructionFifoDepth)] = op;
-  ++fifo_count_;
-}
 
 AddressGenerator::AxisClass AddressGenerator::compute_class(std::int32_t c) const {
   const int n = geometry_.subcubes_per_axis, sclen = geometry_.sclen;
@@ -153,15 +149,14 @@ bool AddressGenerator::sync_stop(std::uint64_t t) const {
 }
 
 IssueDecision AddressGenerator::stage1(std::uint64_t t, bool stop, const std::array<std::uint8_t, 3>& carries) {
-  const bool head = fifo_count_ > 0;
-  const IssueDecision d = controller_.step(head, head ? fifo_[static_cast<std::size_t>(fifo_head_)].op : Opcode::Reset, stop);
+  const bool head = !fifo_.empty();
+  const IssueDecision d = controller_.step(head, head ? fifo_.front().op : Opcode::Reset, stop);
   Slot& s = slot(t);
   s.cv = d.cv;
   if (!d.cv.valid()) return d;
   if (d.pop) {
-    current_ = fifo_[static_cast<std::size_t>(fifo_head_)];
-    fifo_head_ = (fifo_head_ + 1) % kInstructionFifoDepth;
-    --fifo_count_;
+    current_ = fifo_.front();
+    fifo_.pop();
     point_ = current_.point_int;
   }
   if (d.new_point)  // integer parts plus the carries of the VI's fraction adders (3.5, 3.7)

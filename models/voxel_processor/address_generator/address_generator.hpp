@@ -17,6 +17,7 @@
 #include "voxel_processor/chip_wires.hpp"
 #include "voxel_processor/controller.hpp"
 #include "voxel_processor/pipeline.hpp"
+#include "voxel_processor/ring_fifo.hpp"
 
 namespace div2a::vp {
 
@@ -33,9 +34,9 @@ class AddressGenerator : public sc_core::sc_module {
   AddressGenerator(sc_core::sc_module_name name, const Geometry& geometry, int processor);
 
   // Instruction FIFO copy (the interface is distributed over the three chips, 3.2).
-  bool fifo_full() const { return fifo_count_ == kInstructionFifoDepth; }
-  int fifo_count() const { return fifo_count_; }
-  void push(const AgOperands& op);
+  bool fifo_full() const { return fifo_.full(); }
+  int fifo_count() const { return fifo_.size(); }
+  void push(const AgOperands& op) { fifo_.push(op); }
 
   // One pipeline cycle, in the order the top level calls them.
   // The scheduler's synchronisation wire for this cycle, from registers only: the stage-2
@@ -56,10 +57,6 @@ class AddressGenerator : public sc_core::sc_module {
     return t + 1 >= static_cast<std::uint64_t>(stage) ? slot(t - static_cast<std::uint64_t>(stage - 1)).cv : ControlVector{};
   }
 
-  struct PinGroup {
-    const char* name;
-    int count;
-  };
   std::vector<PinGroup> pins() const;
 
  private:
@@ -95,8 +92,7 @@ class AddressGenerator : public sc_core::sc_module {
   std::array<std::array<std::int8_t, 3>, 27> region_offsets_{};  // region -> (dx, dy, dz)
 
   Controller controller_;
-  std::array<AgOperands, kInstructionFifoDepth> fifo_{};
-  int fifo_head_ = 0, fifo_count_ = 0;
+  RingFifo<AgOperands, kInstructionFifoDepth> fifo_;
   std::array<Slot, kSlotRing> slots_{};
 
   // Stage-1 registers: the current instruction's operands and ray point (integer parts).

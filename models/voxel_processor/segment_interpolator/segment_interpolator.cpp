@@ -4,7 +4,7 @@ namespace div2a::vp {
 
 SegmentInterpolator::SegmentInterpolator(sc_core::sc_module_name name) : sc_core::sc_module(name) {}
 
-std::vector<SegmentInterpolator::PinGroup> SegmentInterpolator::pins() const {
+std::vector<PinGroup> SegmentInterpolator::pins() const {
   return {{"ports P0/P1 (data, address and control)", 2 * (kPortDataPins + kPortControlPins)},
           {"bank segment lines (x8)", kBankCount * kSegmentPins},
           {"controller sync from the AG", kSyncPins},
@@ -14,27 +14,17 @@ std::vector<SegmentInterpolator::PinGroup> SegmentInterpolator::pins() const {
           {"clock, reset", 2}};
 }
 
-void SegmentInterpolator::push(const SiOperands& op) {
-  fifo_[static_cast<std::size_t>((fifo_head_ + fifo_count_) % kInstructionFifoDepth)] = op;
-  ++fifo_count_;
-}
 
-void SegmentInterpolator::flush_result() {
-  if (result_count_ == 0) return;
-  result_head_ = (result_head_ + 1) % kResultFifoDepth;
-  --result_count_;
-}
 
 IssueDecision SegmentInterpolator::stage1(std::uint64_t t, bool sync_stop) {
-  const bool head = fifo_count_ > 0;
-  const IssueDecision d = controller_.step(head, head ? fifo_[static_cast<std::size_t>(fifo_head_)].op : Opcode::Reset, sync_stop);
+  const bool head = !fifo_.empty();
+  const IssueDecision d = controller_.step(head, head ? fifo_.front().op : Opcode::Reset, sync_stop);
   Slot& s = slot(t);
   s.cv = d.cv;
   if (!d.cv.valid()) return d;
   if (d.pop) {
-    current_ = fifo_[static_cast<std::size_t>(fifo_head_)];
-    fifo_head_ = (fifo_head_ + 1) % kInstructionFifoDepth;
-    --fifo_count_;
+    current_ = fifo_.front();
+    fifo_.pop();
     frac_ = current_.frac;
   }
   if (d.new_point)  // the same fraction adders as the VI (3.6); the carries are the VI's to send
@@ -52,11 +42,7 @@ IssueDecision SegmentInterpolator::stage1(std::uint64_t t, bool sync_stop) {
 void SegmentInterpolator::memory_input(std::uint64_t t, const MemoryCommand& ag, const BankData& data) {
   Slot& s = slot(t - (kStageMemory - kStageIssue));
   if (!s.cv.valid()) return;
-  s.cv.set_flag(ControlVector::kValid, ag.valid);
-  s.cv.set_flag(ControlVector::kError, ag.error);
-  s.cv.set_flag(ControlVector::kGradientError, ag.gradient_error);
-  s.cv.set_flag(ControlVector::kEndOfSegment, ag.end_of_segment);
-  s.cv.set(ControlVector::kMuxSelect, ag.mux_select, 3);
+  merge_ag_decisions(s.cv, ag);
   s.bank = data.segment;
 }
 
@@ -92,8 +78,7 @@ void SegmentInterpolator::back_end(std::uint64_t t, const Stage13Outcome& vi_out
   if (t >= kStageFifoWrite - kStageIssue) {
     Slot& w = slot(t - (kStageFifoWrite - kStageIssue));
     if (w.cv.valid() && w.cv.flag(ControlVector::kRecord) && !w.cv.flag(ControlVector::kSquash)) {
-      results_[static_cast<std::size_t>((result_head_ + result_count_) % kResultFifoDepth)] = w.record;
-      ++result_count_;
+      results_.push(w.record);
     }
   }
   // Stage 14: the VI's stage-13 decision joins this chip's control vector (registered wire).

@@ -14,6 +14,7 @@
 #include "voxel_processor/chip_wires.hpp"
 #include "voxel_processor/controller.hpp"
 #include "voxel_processor/pipeline.hpp"
+#include "voxel_processor/ring_fifo.hpp"
 #include "voxel_processor/voxel_interpolator/voxel_interpolator.hpp"
 
 namespace div2a::vp {
@@ -36,17 +37,17 @@ class SegmentInterpolator : public sc_core::sc_module {
  public:
   explicit SegmentInterpolator(sc_core::sc_module_name name);
 
-  bool fifo_full() const { return fifo_count_ == kInstructionFifoDepth; }
-  void push(const SiOperands& op);
+  bool fifo_full() const { return fifo_.full(); }
+  void push(const SiOperands& op) { fifo_.push(op); }
 
   void back_end(std::uint64_t t, const Stage13Outcome& vi_outcome);
   void memory_input(std::uint64_t t, const MemoryCommand& ag, const BankData& data);
   IssueDecision stage1(std::uint64_t t, bool sync_stop);
   SegmentNumber store_segment(std::uint64_t t) const { return slot(t - (kStageMemory - kStageIssue)).store_segment; }
 
-  int result_count() const { return result_count_; }
-  const SiRecord& result_head() const { return results_[static_cast<std::size_t>(result_head_)]; }
-  void flush_result();
+  int result_count() const { return results_.size(); }
+  const SiRecord& result_head() const { return results_.front(); }
+  void flush_result() { results_.pop(); }
 
   Controller& controller() { return controller_; }
   const Controller& controller() const { return controller_; }
@@ -57,10 +58,6 @@ class SegmentInterpolator : public sc_core::sc_module {
     return t + 1 >= static_cast<std::uint64_t>(stage) ? slot(t - static_cast<std::uint64_t>(stage - 1)).cv : ControlVector{};
   }
 
-  struct PinGroup {
-    const char* name;
-    int count;
-  };
   std::vector<PinGroup> pins() const;
 
  private:
@@ -80,16 +77,14 @@ class SegmentInterpolator : public sc_core::sc_module {
   void stage_lut(Slot& s);
 
   Controller controller_;
-  std::array<SiOperands, kInstructionFifoDepth> fifo_{};
-  int fifo_head_ = 0, fifo_count_ = 0;
+  RingFifo<SiOperands, kInstructionFifoDepth> fifo_;
   std::array<Slot, kSlotRing> slots_{};
   SiOperands current_{};
   std::array<std::uint16_t, 3> frac_{};
   std::array<LutEntry, kSegmentCount> lut_{};
   SiRecord centre_{};          // the gradient centre's segment and entry, for the 7th access
   bool centre_error_ = false;
-  std::array<SiRecord, kResultFifoDepth> results_{};
-  int result_head_ = 0, result_count_ = 0;
+  RingFifo<SiRecord, kResultFifoDepth> results_;
 };
 
 }  // namespace div2a::vp

@@ -9,7 +9,7 @@ std::int32_t lerp_sum(std::int32_t a, std::int32_t product) { return a + ((produ
 
 VoxelInterpolator::VoxelInterpolator(sc_core::sc_module_name name) : sc_core::sc_module(name) {}
 
-std::vector<VoxelInterpolator::PinGroup> VoxelInterpolator::pins() const {
+std::vector<PinGroup> VoxelInterpolator::pins() const {
   return {{"ports P0/P1 (data, address and control)", 2 * (kPortDataPins + kPortControlPins)},
           {"bank value lines (x8)", kBankCount * kValuePins},
           {"carries to the AG", kCarryPins},
@@ -21,36 +21,26 @@ std::vector<VoxelInterpolator::PinGroup> VoxelInterpolator::pins() const {
           {"clock, reset", 2}};
 }
 
-void VoxelInterpolator::push(const ViOperands& op) {
-  fifo_[static_cast<std::size_t>((fifo_head_ + fifo_count_) % kInstructionFifoDepth)] = op;
-  ++fifo_count_;
-}
 
-void VoxelInterpolator::flush_result() {
-  if (result_count_ == 0) return;
-  result_head_ = (result_head_ + 1) % kResultFifoDepth;
-  --result_count_;
-}
 
 bool VoxelInterpolator::hold(std::uint64_t t) const {
-  if (result_count_ < kResultFifoDepth || t < kStageFifoWrite - kStageIssue) return false;
+  if (!results_.full() || t < kStageFifoWrite - kStageIssue) return false;
   const Slot& s = slot(t - (kStageFifoWrite - kStageIssue));
   return s.cv.valid() && s.cv.flag(ControlVector::kRecord) && !s.cv.flag(ControlVector::kSquash);
 }
 
 IssueDecision VoxelInterpolator::stage1(std::uint64_t t, bool sync_stop, std::array<std::uint8_t, 3>& carries) {
   carries = {0, 0, 0};
-  const bool head = fifo_count_ > 0;
-  const IssueDecision d = controller_.step(head, head ? fifo_[static_cast<std::size_t>(fifo_head_)].op : Opcode::Reset, sync_stop);
+  const bool head = !fifo_.empty();
+  const IssueDecision d = controller_.step(head, head ? fifo_.front().op : Opcode::Reset, sync_stop);
   Slot& s = slot(t);
   s.cv = d.cv;
   s.gradient = false;
   s.tree = false;
   if (!d.cv.valid()) return d;
   if (d.pop) {
-    current_ = fifo_[static_cast<std::size_t>(fifo_head_)];
-    fifo_head_ = (fifo_head_ + 1) % kInstructionFifoDepth;
-    --fifo_count_;
+    current_ = fifo_.front();
+    fifo_.pop();
     frac_ = current_.frac;
   }
   if (d.new_point)  // the fraction adders: the sum's 12 bits stay here, the carry goes to the AG
@@ -70,11 +60,7 @@ void VoxelInterpolator::memory_input(std::uint64_t t, const MemoryCommand& ag, c
   Slot& s = slot(t - (kStageMemory - kStageIssue));
   if (!s.cv.valid()) return;
   // The AG's decisions join this chip's copy of the control vector at its input register.
-  s.cv.set_flag(ControlVector::kValid, ag.valid);
-  s.cv.set_flag(ControlVector::kError, ag.error);
-  s.cv.set_flag(ControlVector::kGradientError, ag.gradient_error);
-  s.cv.set_flag(ControlVector::kEndOfSegment, ag.end_of_segment);
-  s.cv.set(ControlVector::kMuxSelect, ag.mux_select, 3);
+  merge_ag_decisions(s.cv, ag);
   s.bank = data.value;
   const auto acc = s.cv.access();
   s.tree = ag.valid && (acc == ControlVector::kOctetRead || acc == ControlVector::kVoxelRead);
@@ -268,8 +254,7 @@ void VoxelInterpolator::back_end(std::uint64_t t) {
   if (t >= kStageFifoWrite - kStageIssue) {
     Slot& w = slot(t - (kStageFifoWrite - kStageIssue));
     if (w.cv.valid() && w.cv.flag(ControlVector::kRecord) && !w.cv.flag(ControlVector::kSquash)) {
-      results_[static_cast<std::size_t>((result_head_ + result_count_) % kResultFifoDepth)] = w.record;
-      ++result_count_;
+      results_.push(w.record);
     }
   }
   if (t >= kStageThreshold - kStageIssue) {

@@ -16,6 +16,7 @@
 #include "voxel_processor/chip_wires.hpp"
 #include "voxel_processor/controller.hpp"
 #include "voxel_processor/pipeline.hpp"
+#include "voxel_processor/ring_fifo.hpp"
 
 namespace div2a::vp {
 
@@ -45,8 +46,8 @@ class VoxelInterpolator : public sc_core::sc_module {
  public:
   explicit VoxelInterpolator(sc_core::sc_module_name name);
 
-  bool fifo_full() const { return fifo_count_ == kInstructionFifoDepth; }
-  void push(const ViOperands& op);
+  bool fifo_full() const { return fifo_.full(); }
+  void push(const ViOperands& op) { fifo_.push(op); }
 
   // Per cycle (see VoxelProcessor::step for the order).
   bool hold(std::uint64_t t) const;               // result FIFO full and a record waiting
@@ -63,9 +64,9 @@ class VoxelInterpolator : public sc_core::sc_module {
   VoxelValue store_value(std::uint64_t t) const { return slot(t - (kStageMemory - kStageIssue)).store_value; }
 
   // Result FIFO (VI half).
-  int result_count() const { return result_count_; }
-  const ViRecord& result_head() const { return results_[static_cast<std::size_t>(result_head_)]; }
-  void flush_result();
+  int result_count() const { return results_.size(); }
+  const ViRecord& result_head() const { return results_.front(); }
+  void flush_result() { results_.pop(); }
 
   Controller& controller() { return controller_; }
   const Controller& controller() const { return controller_; }
@@ -76,10 +77,6 @@ class VoxelInterpolator : public sc_core::sc_module {
     return t + 1 >= static_cast<std::uint64_t>(stage) ? slot(t - static_cast<std::uint64_t>(stage - 1)).cv : ControlVector{};
   }
 
-  struct PinGroup {
-    const char* name;
-    int count;
-  };
   std::vector<PinGroup> pins() const;
 
  private:
@@ -116,8 +113,7 @@ class VoxelInterpolator : public sc_core::sc_module {
   void end_record(Slot& s, std::uint8_t flags, VoxelValue value, bool stop);
 
   Controller controller_;
-  std::array<ViOperands, kInstructionFifoDepth> fifo_{};
-  int fifo_head_ = 0, fifo_count_ = 0;
+  RingFifo<ViOperands, kInstructionFifoDepth> fifo_;
   std::array<Slot, kSlotRing> slots_{};
 
   // stage 1: the fraction registers of the current point
@@ -139,8 +135,7 @@ class VoxelInterpolator : public sc_core::sc_module {
   std::array<std::uint64_t, 4> gradient_launch_{};
   int gradients_active_ = 0;
   // result FIFO, VI half
-  std::array<ViRecord, kResultFifoDepth> results_{};
-  int result_head_ = 0, result_count_ = 0;
+  RingFifo<ViRecord, kResultFifoDepth> results_;
 };
 
 }  // namespace div2a::vp
