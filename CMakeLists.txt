@@ -63,7 +63,8 @@ add_library(div2a_voxel_processor
   models/voxel_processor/voxel_interpolator/voxel_interpolator.cpp
   models/voxel_processor/segment_interpolator/segment_interpolator.cpp
   models/voxel_processor/voxel_processor.cpp
-  models/output/vcd_writer.cpp)
+  models/output/vcd_writer.cpp
+  models/timing/memory_path.cpp)
 target_link_libraries(div2a_voxel_processor PUBLIC div2a_common PkgConfig::SYSTEMC)
 target_compile_options(div2a_voxel_processor PRIVATE ${DIV2A_WARNINGS})
 
@@ -105,12 +106,19 @@ if(DIV2A_BUILD_TESTS)
     testbench/test_vp_fifos.cpp
     testbench/test_vp_structure.cpp
     testbench/test_vp_ports.cpp
-    testbench/test_vp_waveforms.cpp)
+    testbench/test_vp_waveforms.cpp
+    testbench/test_clocking.cpp)
   target_include_directories(div2a_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(div2a_tests PRIVATE div2a_golden div2a_voxel_processor div2a_volume Catch2::Catch2
                         PkgConfig::SYSTEMC Threads::Threads)
   target_compile_options(div2a_tests PRIVATE ${DIV2A_WARNINGS})
-  catch_discover_tests(div2a_tests)
+  if(DIV2A_SANITIZE)
+    # The per-test SystemC contexts are left to the process's end on purpose (vp_harness.hpp).
+    catch_discover_tests(div2a_tests PROPERTIES ENVIRONMENT
+                         "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/testbench/lsan.supp")
+  else()
+    catch_discover_tests(div2a_tests)
+  endif()
 
   # The command line: bad input gives one clear line and a non-zero exit.
   add_test(NAME cli.rejects_bad_input

@@ -18,8 +18,10 @@ namespace vptest {
 
 using namespace div2a;
 
-// Replaces the global SystemC context with a new one (the old one is left alone: deleting it
-// would destroy objects other tests may still reference).
+// Replaces the global SystemC context with a new one, so that each test elaborates (and may
+// simulate) its own modules. The old context is left alone: SystemC's statics still refer to it
+// at exit (deleting it crashes there), so the sanitizer build suppresses this one leak
+// (testbench/lsan.supp).
 inline void fresh_simcontext() {
   sc_core::sc_curr_simcontext = new sc_core::sc_simcontext();
   sc_core::sc_default_global_context = sc_core::sc_curr_simcontext;

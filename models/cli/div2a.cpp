@@ -16,6 +16,7 @@
 #include "golden/addressing.hpp"
 #include "golden/instruction_timing.hpp"
 #include "golden/voxel_processor_golden.hpp"
+#include "timing/memory_path.hpp"
 #include "voxel_processor/driver.hpp"
 #include "voxel_processor/voxel_processor.hpp"
 #include "volume/generators.hpp"
@@ -32,6 +33,8 @@ struct Options {
   std::string volume = "sphere";
   VoxelValue threshold = 1024;
   std::string vcd;  // optional waveform of the first rays
+  bool clocking = false;
+  double sram_ns = 20.0;
 };
 
 [[noreturn]] void usage_error(const std::string& message) {
@@ -58,7 +61,8 @@ void print_help() {
       "reference and in the SystemC model: loads it with store instructions, casts R rays\n"
       "(search, then trace1 from where the threshold is exceeded), compares every result record\n"
       "and the cycles with the paper's formulas (section 3.8), and prints the pin report.\n"
-      "--vcd writes a waveform of the first 2000 cycles of the rays.\n");
+      "--vcd writes a waveform of the first 2000 cycles of the rays.\n"
+      "--clocking [--sram-ns N] prints Tmin of figures 3.7 and 3.8 for each corner and exits.\n");
 }
 
 Options parse(int argc, char** argv) {
@@ -68,6 +72,10 @@ Options parse(int argc, char** argv) {
     if (a == "--help" || a == "-h") {
       print_help();
       std::exit(0);
+    }
+    if (a == "--clocking") {
+      o.clocking = true;
+      continue;
     }
     if (i + 1 >= argc) usage_error(a + ": needs a value (see --help)");
     const char* v = argv[++i];
@@ -79,6 +87,7 @@ Options parse(int argc, char** argv) {
     else if (a == "--seed") o.seed = static_cast<std::uint32_t>(parse_int("--seed", v, 0, 0x7fffffff));
     else if (a == "--threshold") o.threshold = static_cast<VoxelValue>(parse_int("--threshold", v, 0, kValueMax));
     else if (a == "--vcd") o.vcd = v;
+    else if (a == "--sram-ns") o.sram_ns = static_cast<double>(parse_int("--sram-ns", v, 1, 1000));
     else if (a == "--volume") {
       o.volume = v;
       if (o.volume != "sphere" && o.volume != "smooth" && o.volume != "random")
@@ -92,8 +101,23 @@ Options parse(int argc, char** argv) {
 
 }  // namespace
 
+void print_clocking(double sram_ns) {
+  const timing::MemoryPathDelays d;
+  std::printf("Tmin of the memory path with %.1f ns SRAM (paper 3.7; docs/clocking.md)\n", sram_ns);
+  std::printf("%-10s %22s %22s %10s\n", "corner", "figure 3.8 (external)", "figure 3.7 (in AG)", "3.7 / 3.8");
+  for (timing::Corner c : {timing::Corner::Max, timing::Corner::Typical, timing::Corner::Min}) {
+    const double a = timing::tmin_ns(d, vp::R3Placement::External, c, sram_ns);
+    const double b = timing::tmin_ns(d, vp::R3Placement::InsideAddressGenerator, c, sram_ns);
+    std::printf("%-10s %19.2f ns %19.2f ns %10.3f\n", timing::corner_name(c), a, b, b / a);
+  }
+}
+
 int sc_main(int argc, char** argv) {
   const Options o = parse(argc, argv);
+  if (o.clocking) {
+    print_clocking(o.sram_ns);
+    return 0;
+  }
   try {
     const Geometry g = make_geometry(o.config);
     golden::GoldenVoxelProcessor vp(o.config, o.processor);

@@ -14,13 +14,15 @@ const Geometry& checked(const Geometry& g, const VoxelProcessorParams& p) {
                                        std::to_string(p.processor) + ")");
   if (!(p.clock_period_ns > 0) || p.clock_period_ns > 1e6)
     throw ConfigError("clock_period_ns", "must be above 0 and at most 1e6 ns (got " + std::to_string(p.clock_period_ns) + ")");
-  // The memory is one pipeline stage (3.3): its access must fit in a clock period. The full
-  // figure 3.7 / 3.8 path (register delay, pins, set-up, skew) is the timing model's.
-  if (!(p.sram_access_ns > 0) || p.sram_access_ns >= p.clock_period_ns) {
+  if (!(p.sram_access_ns > 0) || p.sram_access_ns > 1e6) {
     std::ostringstream s;
-    s << "must be above 0 and below the clock period " << p.clock_period_ns << " ns (got " << p.sram_access_ns << ")";
+    s << "must be above 0 and at most 1e6 ns (got " << p.sram_access_ns << ")";
     throw ConfigError("sram_access_ns", s.str());
   }
+  // The memory is one pipeline stage (3.3): the whole path R3 -> banks -> R4 must fit in a clock
+  // period, or the model would compute what the hardware cannot (3.7).
+  const std::string v = timing::setup_violation(p.delays, p.r3, p.corner, p.sram_access_ns, p.clock_period_ns);
+  if (!v.empty()) throw ConfigError("clock_period_ns", v);
   return g;
 }
 }  // namespace

@@ -20,6 +20,7 @@
 #include "common/config.hpp"
 #include "common/formats.hpp"
 #include "output/vcd_writer.hpp"
+#include "timing/memory_path.hpp"
 #include "voxel_processor/address_generator/address_generator.hpp"
 #include "voxel_processor/r3_register/r3_register.hpp"
 #include "voxel_processor/segment_interpolator/segment_interpolator.hpp"
@@ -34,6 +35,8 @@ struct VoxelProcessorParams {
   double clock_period_ns = 25.0; // 40 MHz (3.3, 4)
   double sram_access_ns = 20.0;  // 3.3
   R3Placement r3 = R3Placement::External;  // figure 3.8
+  timing::Corner corner = timing::Corner::Max;  // the corner the clock period must meet
+  timing::MemoryPathDelays delays;              // docs/clocking.md
 };
 
 // One instruction's way through stage 1, for timing tests and traces.
