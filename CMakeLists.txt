@@ -31,6 +31,7 @@ pkg_check_modules(SYSTEMC REQUIRED IMPORTED_TARGET systemc)   # libsystemc-dev s
 find_package(glm CONFIG REQUIRED)                              # libglm-dev
 find_package(OpenEXR CONFIG REQUIRED)                          # libopenexr-dev (images, machine issue)
 find_package(Threads REQUIRED)
+pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)        # libpng-dev (PNG previews)
 
 # ---- Project libraries ----
 # Shared types: number formats, instruction and result records, configuration.
@@ -67,6 +68,21 @@ add_library(div2a_voxel_processor
   models/timing/memory_path.cpp)
 target_link_libraries(div2a_voxel_processor PUBLIC div2a_common PkgConfig::SYSTEMC)
 target_compile_options(div2a_voxel_processor PRIVATE ${DIV2A_WARNINGS})
+
+# The ray tracing processor's software (set-up, shading, compositing): shared by the machine and
+# the golden renderer, as software in both.
+add_library(div2a_rendering models/rendering/ray_software.cpp)
+target_link_libraries(div2a_rendering PUBLIC div2a_common)
+target_compile_options(div2a_rendering PRIVATE ${DIV2A_WARNINGS})
+
+add_library(div2a_golden_renderer models/golden/golden_renderer.cpp)
+target_link_libraries(div2a_golden_renderer PUBLIC div2a_golden div2a_rendering)
+target_compile_options(div2a_golden_renderer PRIVATE ${DIV2A_WARNINGS})
+
+# Frames as OpenEXR and PNG files.
+add_library(div2a_output models/output/image_io.cpp)
+target_link_libraries(div2a_output PUBLIC div2a_common OpenEXR::OpenEXR PkgConfig::PNG)
+target_compile_options(div2a_output PRIVATE ${DIV2A_WARNINGS})
 
 # ---- The div2a command (main job) ----
 add_executable(div2a models/cli/div2a.cpp models/common/systemc_main.cpp)
@@ -107,9 +123,10 @@ if(DIV2A_BUILD_TESTS)
     testbench/test_vp_structure.cpp
     testbench/test_vp_ports.cpp
     testbench/test_vp_waveforms.cpp
-    testbench/test_clocking.cpp)
+    testbench/test_clocking.cpp
+    testbench/test_golden_renderer.cpp)
   target_include_directories(div2a_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(div2a_tests PRIVATE div2a_golden div2a_voxel_processor div2a_volume Catch2::Catch2
+  target_link_libraries(div2a_tests PRIVATE div2a_golden div2a_golden_renderer div2a_output div2a_voxel_processor div2a_volume Catch2::Catch2
                         PkgConfig::SYSTEMC Threads::Threads)
   target_compile_options(div2a_tests PRIVATE ${DIV2A_WARNINGS})
   if(DIV2A_SANITIZE)

@@ -72,6 +72,12 @@ ResultRecord GoldenVoxelProcessor::resample(const FixedPoint3& p) const {
   return r;
 }
 
+ResultRecord GoldenVoxelProcessor::resample_gradient(const FixedPoint3& p) const {
+  ResultRecord r;
+  point_record(p, true, 0, r);
+  return r;
+}
+
 GradientDetail GoldenVoxelProcessor::gradient(const FixedPoint3& p) const {
   GradientDetail g;
   for (int a = 0; a < 3; ++a)

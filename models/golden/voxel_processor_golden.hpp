@@ -49,6 +49,7 @@ class GoldenVoxelProcessor {
   // Pieces of the instruction semantics, for tests.
   bool octet_stored(const Voxel3& base) const;
   ResultRecord resample(const FixedPoint3& p) const;
+  ResultRecord resample_gradient(const FixedPoint3& p) const;  // the resample-with-gradient record
   GradientDetail gradient(const FixedPoint3& p) const;
   // n: points of the segment from p on (until the first point outside the own subcubes).
   std::uint32_t segment_length(const FixedPoint3& p, const FixedPoint3& increment) const;

@@ -1,0 +1,98 @@
+#include "output/image_io.hpp"
+
+#include <png.h>
+
+#include <OpenEXR/ImfArray.h>
+#include <OpenEXR/ImfRgbaFile.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <vector>
+
+namespace div2a {
+
+namespace {
+void commit(const std::string& tmp, const std::string& path) {
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot write (rename failed)");
+  }
+}
+}  // namespace
+
+void write_exr(const std::string& path, const Image& image) {
+  const std::string tmp = path + ".part";
+  try {
+    std::vector<Imf::Rgba> px(static_cast<std::size_t>(image.width) * image.height);
+    for (std::size_t i = 0; i < px.size(); ++i)
+      px[i] = Imf::Rgba(image.rgba[4 * i], image.rgba[4 * i + 1], image.rgba[4 * i + 2], image.rgba[4 * i + 3]);
+    Imf::RgbaOutputFile file(tmp.c_str(), image.width, image.height, Imf::WRITE_RGBA);
+    file.setFrameBuffer(px.data(), 1, static_cast<std::size_t>(image.width));
+    file.writePixels(image.height);
+  } catch (const std::exception& e) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot write OpenEXR (" + e.what() + ")");
+  }
+  commit(tmp, path);
+}
+
+Image read_exr(const std::string& path) {
+  try {
+    Imf::RgbaInputFile file(path.c_str());
+    const Imath::Box2i dw = file.dataWindow();
+    const int w = dw.max.x - dw.min.x + 1, h = dw.max.y - dw.min.y + 1;
+    std::vector<Imf::Rgba> px(static_cast<std::size_t>(w) * h);
+    file.setFrameBuffer(px.data() - dw.min.x - static_cast<std::ptrdiff_t>(dw.min.y) * w, 1, static_cast<std::size_t>(w));
+    file.readPixels(dw.min.y, dw.max.y);
+    Image img(w, h);
+    for (std::size_t i = 0; i < px.size(); ++i) {
+      img.rgba[4 * i] = px[i].r;
+      img.rgba[4 * i + 1] = px[i].g;
+      img.rgba[4 * i + 2] = px[i].b;
+      img.rgba[4 * i + 3] = px[i].a;
+    }
+    return img;
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": cannot read OpenEXR (" + e.what() + ")");
+  }
+}
+
+void write_png(const std::string& path, const Image& image) {
+  const std::string tmp = path + ".part";
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw std::runtime_error(path + ": cannot open for writing");
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!png || !info || setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    std::fclose(f);
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot write PNG");
+  }
+  png_init_io(png, f);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(image.width), static_cast<png_uint_32>(image.height), 8,
+               PNG_COLOR_TYPE_RGBA, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  std::vector<png_byte> row(static_cast<std::size_t>(image.width) * 4);
+  for (int y = 0; y < image.height; ++y) {
+    for (int x = 0; x < image.width; ++x) {
+      const float* p = image.pixel(x, y);
+      for (int c = 0; c < 4; ++c) {
+        const float v = std::clamp(c < 3 ? std::pow(std::max(p[c], 0.0f), 1.0f / 2.2f) : p[c], 0.0f, 1.0f);
+        row[static_cast<std::size_t>(x) * 4 + static_cast<std::size_t>(c)] = static_cast<png_byte>(std::lround(v * 255.0f));
+      }
+    }
+    png_write_row(png, row.data());
+  }
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  if (std::fclose(f) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot write PNG");
+  }
+  commit(tmp, path);
+}
+
+}  // namespace div2a

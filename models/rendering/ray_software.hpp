@@ -1,0 +1,62 @@
+// The ray tracing processor's software (paper 2.1-2.2): view and ray set-up, shading and
+// front-to-back compositing. It runs on the TMS320C40 in the machine and in the golden renderer
+// alike (shared code is allowed: it is software in both places); the voxel processor's datapath
+// is not in here. Single-precision floating point, as on the C40. docs/rendering.md explains it.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "common/formats.hpp"
+
+namespace div2a::render {
+
+struct ViewParams {
+  int width = 256, height = 256;  // pixels (section 4: 256^2)
+  bool perspective = false;
+  float azimuth_deg = 30.0f;      // rotation of the eye around the volume's z axis
+  float elevation_deg = 20.0f;    // above the x-y plane
+  float eye_distance = 2.0f;      // perspective: distance of the eye in volume diagonals
+  float step = 0.5f;              // voxels between resampling points
+};
+
+struct ShadingParams {
+  std::array<float, 3> light{0.5773503f, 0.5773503f, 0.5773503f};  // unit vector towards the light
+  float ambient = 0.25f, diffuse = 0.65f, specular_exponent = 16.0f;
+  float surface_gradient = 512.0f;  // gradient length at which the surface probability reaches 1
+};
+
+struct RenderParams {
+  ViewParams view;
+  ShadingParams shading;
+  bool previewing = true;             // skip points below the threshold (search), paper 2.1
+  VoxelValue threshold = 600;
+  bool early_termination = true;      // stop a ray once its opacity reaches the level
+  float termination_opacity = 0.95f;
+  std::array<LutEntry, kSegmentCount> lut{};
+};
+
+// One ray: its first resampling point inside the data cube and the increment, in the voxel
+// processor's Q11.12 format. `hits` is false when the ray misses the cube (background).
+struct Ray {
+  bool hits = false;
+  FixedPoint3 first;
+  FixedPoint3 increment;
+};
+Ray setup_ray(const ViewParams& view, int clen, int px, int py);
+
+// The accumulated light emission of a ray, front to back (paper 2.1).
+struct RayState {
+  float r = 0, g = 0, b = 0, a = 0;
+  bool previewing = true;  // still below the threshold everywhere so far
+  bool terminated = false; // opacity reached the termination level
+};
+
+// Shades the record of one resampling point (value, segment's table entry, normal, gradient
+// length) and composites it behind what the ray has accumulated.
+void shade_and_composite(RayState& ray, const ResultRecord& record, const RenderParams& params);
+
+// A lookup table for the generated phantoms: air transparent, tissues coloured (docs/rendering.md).
+std::array<LutEntry, kSegmentCount> default_lut();
+
+}  // namespace div2a::render
