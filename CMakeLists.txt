@@ -84,6 +84,14 @@ add_library(div2a_output models/output/image_io.cpp)
 target_link_libraries(div2a_output PUBLIC div2a_common OpenEXR::OpenEXR PkgConfig::PNG)
 target_compile_options(div2a_output PRIVATE ${DIV2A_WARNINGS})
 
+# The whole machine: image processors (ray tracing, I/O and voxel processors) in a ring,
+# the central bus and the frame buffer.
+add_library(div2a_machine
+  models/machine/image_processor.cpp
+  models/machine/div2a_machine.cpp)
+target_link_libraries(div2a_machine PUBLIC div2a_voxel_processor div2a_rendering)
+target_compile_options(div2a_machine PRIVATE ${DIV2A_WARNINGS})
+
 # ---- The div2a command (main job) ----
 add_executable(div2a models/cli/div2a.cpp models/common/systemc_main.cpp)
 target_link_libraries(div2a PRIVATE div2a_golden div2a_voxel_processor div2a_volume)
@@ -124,9 +132,10 @@ if(DIV2A_BUILD_TESTS)
     testbench/test_vp_ports.cpp
     testbench/test_vp_waveforms.cpp
     testbench/test_clocking.cpp
-    testbench/test_golden_renderer.cpp)
+    testbench/test_golden_renderer.cpp
+    testbench/test_machine.cpp)
   target_include_directories(div2a_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(div2a_tests PRIVATE div2a_golden div2a_golden_renderer div2a_output div2a_voxel_processor div2a_volume Catch2::Catch2
+  target_link_libraries(div2a_tests PRIVATE div2a_golden div2a_golden_renderer div2a_output div2a_machine div2a_voxel_processor div2a_volume Catch2::Catch2
                         PkgConfig::SYSTEMC Threads::Threads)
   target_compile_options(div2a_tests PRIVATE ${DIV2A_WARNINGS})
   if(DIV2A_SANITIZE)

@@ -89,6 +89,21 @@ void shade_and_composite(RayState& ray, const ResultRecord& rec, const RenderPar
   if (p.early_termination && ray.a >= p.termination_opacity) ray.terminated = true;
 }
 
+FixedPoint3 advance(const FixedPoint3& p, const FixedPoint3& d, std::uint32_t k) {
+  return FixedPoint3{wrap_coord(static_cast<std::int64_t>(p.x) + static_cast<std::int64_t>(d.x) * k),
+                     wrap_coord(static_cast<std::int64_t>(p.y) + static_cast<std::int64_t>(d.y) * k),
+                     wrap_coord(static_cast<std::int64_t>(p.z) + static_cast<std::int64_t>(d.z) * k)};
+}
+
+bool inside_cube(const FixedPoint3& p, int clen) {
+  const std::int32_t x = coord_int(p.x), y = coord_int(p.y), z = coord_int(p.z);
+  return x >= 0 && y >= 0 && z >= 0 && x < clen && y < clen && z < clen;
+}
+
+int owner(const FixedPoint3& p, int sclen, int processors) {
+  return ((coord_int(p.x) / sclen) + (coord_int(p.y) / sclen) + (coord_int(p.z) / sclen)) % processors;
+}
+
 std::array<LutEntry, kSegmentCount> default_lut() {
   std::array<LutEntry, kSegmentCount> lut{};
   lut[0] = LutEntry{0, 0, 0, 0, 0};           // air

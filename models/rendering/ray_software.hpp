@@ -56,6 +56,13 @@ struct RayState {
 // length) and composites it behind what the ray has accumulated.
 void shade_and_composite(RayState& ray, const ResultRecord& record, const RenderParams& params);
 
+// The DSP's own fixed-point helpers for ray messages: the point k increments further on (the same
+// 23-bit addition the voxel processor makes), whether it is inside the data cube, and the
+// processor that owns its subcube (paper 2.4).
+FixedPoint3 advance(const FixedPoint3& p, const FixedPoint3& d, std::uint32_t k);
+bool inside_cube(const FixedPoint3& p, int clen);
+int owner(const FixedPoint3& p, int sclen, int processors);
+
 // A lookup table for the generated phantoms: air transparent, tissues coloured (docs/rendering.md).
 std::array<LutEntry, kSegmentCount> default_lut();
 

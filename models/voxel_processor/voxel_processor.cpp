@@ -301,8 +301,15 @@ std::vector<VoxelProcessor::ChipPins> VoxelProcessor::pin_report() const {
 
 void VoxelProcessor::catch_up(const sc_core::sc_time& now) {
   const double period = params_.clock_period_ns;
-  const std::uint64_t target = static_cast<std::uint64_t>(std::floor(now.to_seconds() * 1e9 / period + 1e-9));
-  while (cycle_ < target) step();
+  const std::int64_t target =
+      cycle_origin_ + static_cast<std::int64_t>(std::floor(now.to_seconds() * 1e9 / period + 1e-9));
+  while (static_cast<std::int64_t>(cycle_) < target) step();
+}
+
+void VoxelProcessor::align_clock_to_now() {
+  const double period = params_.clock_period_ns;
+  cycle_origin_ = static_cast<std::int64_t>(cycle_) -
+                  static_cast<std::int64_t>(std::floor(sc_core::sc_time_stamp().to_seconds() * 1e9 / period + 1e-9));
 }
 
 std::uint32_t VoxelProcessor::read_register(std::uint32_t address) {

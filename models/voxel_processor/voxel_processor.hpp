@@ -69,6 +69,10 @@ class VoxelProcessor : public sc_core::sc_module {
   ResultRecord result_head() const;
   bool flush();  // false when empty
 
+  // Makes the current cycle correspond to the current simulated time (after work done through
+  // the direct interface, such as loading, before the ports are used).
+  void align_clock_to_now();
+
   // ---- The cycle loop ----
   void step();
   void run(std::uint64_t cycles) {
@@ -123,6 +127,7 @@ class VoxelProcessor : public sc_core::sc_module {
   std::vector<std::unique_ptr<SramBank>> banks_;
 
   std::uint64_t cycle_ = 0;           // voxel processor clock cycles
+  std::int64_t cycle_origin_ = 0;     // cycle_ at simulated time 0 (align_clock_to_now)
   std::uint64_t t_ = 0;               // pipeline cycles (cycles without hold)
   std::uint64_t hold_cycles_ = 0;
   std::uint64_t busy_cycles_ = 0;     // cycles in which stage 1 held an access

@@ -1,0 +1,81 @@
+#include "machine/div2a_machine.hpp"
+
+#include <string>
+
+#include "voxel_processor/driver.hpp"
+
+namespace div2a::machine {
+
+namespace {
+int ring_distance(int i, int j, int p) {  // ddist of paper 2.4
+  const int d = j - i;
+  if (2 * (d < 0 ? -d : d) <= p) return d;
+  return d < 0 ? d + p : d - p;
+}
+}  // namespace
+
+Div2aMachine::Div2aMachine(sc_core::sc_module_name name, const MachineParams& params, const Volume& volume)
+    : sc_core::sc_module(name),
+      params_(params),
+      geometry_(make_geometry(params.memory)),
+      bus_(params.bus),
+      frame_(params.render.view.width, params.render.view.height),
+      written_(static_cast<std::size_t>(params.render.view.width) * params.render.view.height, 0) {
+  if (volume.clen != params.memory.clen)
+    throw ConfigError("clen", "must equal the volume's edge " + std::to_string(volume.clen) + " (got " +
+                                  std::to_string(params.memory.clen) + ")");
+  for (int i = 0; i < geometry_.p; ++i)
+    ips_.push_back(std::make_unique<ImageProcessor>(("image_processor" + std::to_string(i)).c_str(), i, params, *this));
+  links_.assign(static_cast<std::size_t>(geometry_.p), RingLink(params.link));
+  // Loading (2.3): the central processor broadcasts the volume on the bus and every voxel
+  // processor stores what it needs, one store instruction per voxel, before the frame.
+  std::vector<Instruction> load;
+  load.reserve(volume.value.size());
+  for (int z = 0; z < volume.clen; ++z)
+    for (int y = 0; y < volume.clen; ++y)
+      for (int x = 0; x < volume.clen; ++x) {
+        Instruction st;
+        st.op = Opcode::StoreBoth;
+        st.voxel = Voxel3{x, y, z};
+        st.value = volume.value_at(st.voxel);
+        st.segment = volume.segment_at(st.voxel);
+        load.push_back(st);
+      }
+  for (auto& ip : ips_) stats_.load_cycles = vp::drive(ip->voxel_processor, load).cycles;
+  stats_.pixels = written_.size();
+}
+
+void Div2aMachine::route(int from, RayMessage m) {
+  const int p = geometry_.p;
+  const int d = ring_distance(from, m.destination, p);
+  const int dir = d > 0 ? 0 : 1;
+  const int next = dir == 0 ? (from + 1) % p : (from + p - 1) % p;
+  const int link = dir == 0 ? from : next;  // link i joins P_i and P_(i+1)
+  const sc_core::sc_time now = sc_core::sc_time_stamp();
+  const sc_core::sc_time arrival = links_[static_cast<std::size_t>(link)].send(dir, kRayMessageBytes, now);
+  ++m.hops;
+  ++stats_.hops;
+  ips_[static_cast<std::size_t>(next)]->arrive(m, arrival - now);
+}
+
+void Div2aMachine::final_value(int, const RayMessage& m) {
+  const sc_core::sc_time arrival = bus_.transfer(kFinalValueBytes, sc_core::sc_time_stamp());
+  if (arrival > stats_.frame_time) stats_.frame_time = arrival;
+  if (written_[m.pixel]++) ++stats_.pixels_written_twice;
+  float* px = frame_.pixel(static_cast<int>(m.pixel % static_cast<std::uint32_t>(frame_.width)),
+                           static_cast<int>(m.pixel / static_cast<std::uint32_t>(frame_.width)));
+  px[0] = m.state.r;
+  px[1] = m.state.g;
+  px[2] = m.state.b;
+  px[3] = m.state.a;
+  ++stats_.rays_finished;
+}
+
+Image Div2aMachine::render_frame() {
+  sc_core::sc_start();
+  stats_.messages = 0;
+  for (const auto& ip : ips_) stats_.messages += ip->stats().messages_sent;
+  return frame_;
+}
+
+}  // namespace div2a::machine

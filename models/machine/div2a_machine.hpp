@@ -1,0 +1,55 @@
+// The DIV2A machine (paper figure 2.2): p image processors in a ring of bidirectional links,
+// the central bus, and the central processor whose frame buffer unit assembles the image.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <systemc>
+
+#include "common/image.hpp"
+#include "common/volume.hpp"
+#include "machine/image_processor.hpp"
+#include "machine/machine_params.hpp"
+#include "machine/ring_link.hpp"
+
+namespace div2a::machine {
+
+struct FrameStats {
+  std::uint64_t pixels = 0, rays_started = 0, rays_finished = 0, background = 0;
+  std::uint64_t messages = 0, hops = 0, pixels_written_twice = 0;
+  sc_core::sc_time frame_time = sc_core::SC_ZERO_TIME;  // last final value in the frame buffer
+  std::uint64_t load_cycles = 0;                        // store cycles of each voxel processor
+};
+
+class Div2aMachine : public sc_core::sc_module {
+ public:
+  Div2aMachine(sc_core::sc_module_name name, const MachineParams& params, const Volume& volume);
+
+  // Runs one frame to its end (sc_start until no events are left) and returns the image.
+  Image render_frame();
+  const FrameStats& stats() const { return stats_; }
+  const ImageProcessor& image_processor(int i) const { return *ips_[static_cast<std::size_t>(i)]; }
+  const RingLink& link(int i) const { return links_[static_cast<std::size_t>(i)]; }
+  const CentralBus& bus() const { return bus_; }
+  const Geometry& geometry() const { return geometry_; }
+
+  // Used by the image processors.
+  void route(int from, RayMessage m);                 // hand a message to the ring at `from`
+  void final_value(int from, const RayMessage& m);   // over the central bus to the frame buffer
+  void ray_started() { ++stats_.rays_started; }
+  void count_background() { ++stats_.background; }
+
+ private:
+  MachineParams params_;
+  Geometry geometry_;
+  std::vector<std::unique_ptr<ImageProcessor>> ips_;
+  std::vector<RingLink> links_;  // link i joins P_i and P_(i+1)
+  CentralBus bus_;
+  Image frame_;
+  std::vector<std::uint8_t> written_;
+  FrameStats stats_;
+};
+
+}  // namespace div2a::machine

@@ -1,0 +1,215 @@
+#include "machine/image_processor.hpp"
+
+#include "machine/div2a_machine.hpp"
+#include "voxel_processor/processor_interface/register_map.hpp"
+
+namespace div2a::machine {
+
+namespace regs = vp::regs;
+
+namespace {
+vp::VoxelProcessorParams vp_params(const MachineParams& p, int index) {
+  vp::VoxelProcessorParams q;
+  q.memory = p.memory;
+  q.processor = index;
+  q.clock_period_ns = p.vp_clock_period_ns;
+  q.sram_access_ns = p.sram_access_ns;
+  return q;
+}
+std::uint32_t coord_bits(FixedCoord c) { return static_cast<std::uint32_t>(c) & ((1u << kCoordBits) - 1); }
+}  // namespace
+
+ImageProcessor::ImageProcessor(sc_core::sc_module_name name, int index, const MachineParams& params, Div2aMachine& m)
+    : sc_core::sc_module(name),
+      iSocketP0("iSocketP0"),
+      iSocketP1("iSocketP1"),
+      voxel_processor("voxel_processor", vp_params(params, index)),
+      index_(index),
+      params_(params),
+      machine_(m) {
+  iSocketP0.bind(voxel_processor.tSocketP0);
+  iSocketP1.bind(voxel_processor.tSocketP1);
+  tlm_utils::tlm_quantumkeeper::set_global_quantum(sc_core::sc_time(1, sc_core::SC_US));
+  qk_.reset();
+  SC_THREAD(rtp_main);
+  SC_THREAD(iop_main);
+}
+
+void ImageProcessor::work(int cycles) {
+  const sc_core::sc_time t(params_.dsp.cycle_ns * cycles, sc_core::SC_NS);
+  qk_.inc(t);
+  stats_.dsp_busy += t;
+}
+
+std::uint32_t ImageProcessor::access(bool write, std::uint32_t address, std::uint32_t data) {
+  tlm::tlm_generic_payload t;
+  t.set_command(write ? tlm::TLM_WRITE_COMMAND : tlm::TLM_READ_COMMAND);
+  t.set_address(address);
+  t.set_data_ptr(reinterpret_cast<unsigned char*>(&data));
+  t.set_data_length(4);
+  t.set_streaming_width(4);
+  t.set_byte_enable_ptr(nullptr);
+  t.set_response_status(tlm::TLM_INCOMPLETE_RESPONSE);
+  sc_core::sc_time delay = qk_.get_local_time();
+  // Instructions go through P0, results come back through P1 (docs/register-map.md).
+  (write ? iSocketP0 : iSocketP1)->b_transport(t, delay);
+  if (t.get_response_status() != tlm::TLM_OK_RESPONSE)
+    SC_REPORT_ERROR("div2a/ray_tracing_processor", "voxel processor port access refused");
+  qk_.set(delay);
+  work(params_.dsp.port_access_cycles);
+  if (qk_.need_sync()) qk_.sync();
+  return data;
+}
+
+void ImageProcessor::issue(Opcode op, const FixedPoint3& p, const FixedPoint3& d, std::uint32_t data) {
+  access(true, regs::kX, coord_bits(p.x));
+  access(true, regs::kY, coord_bits(p.y));
+  access(true, regs::kZ, coord_bits(p.z));
+  access(true, regs::kDX, coord_bits(d.x));
+  access(true, regs::kDY, coord_bits(d.y));
+  access(true, regs::kDZ, coord_bits(d.z));
+  if (op == Opcode::LoadThreshold) access(true, regs::kData, data);
+  access(true, regs::kOpcode, static_cast<std::uint32_t>(op));
+}
+
+ResultRecord ImageProcessor::wait_record() {
+  std::uint32_t v;
+  while (!((v = access(false, regs::kResultValue, 0)) & regs::kResultValidBit)) {
+  }
+  ResultRecord r;
+  r.value = static_cast<VoxelValue>(v & 0xFFF);
+  r.flags = static_cast<std::uint8_t>((v >> 16) & 0x1F);
+  if (!(r.flags & kFlagEndOfSegment)) {  // a point record: the rest of its fields
+    const std::uint32_t xy = access(false, regs::kResultNormalXY, 0), zl = access(false, regs::kResultNormalZLength, 0);
+    r.normal = {regs::decode_normal(xy & 0xFFFF), regs::decode_normal(xy >> 16), regs::decode_normal(zl & 0xFFFF)};
+    r.length = static_cast<std::uint16_t>(zl >> 16);
+    const std::uint32_t l = access(false, regs::kResultLut, 0);
+    r.lut = LutEntry{static_cast<std::uint8_t>(l), static_cast<std::uint8_t>(l >> 8), static_cast<std::uint8_t>(l >> 16),
+                     static_cast<std::uint8_t>(l >> 24), static_cast<std::uint8_t>(access(false, regs::kResultHighlight, 0))};
+  }
+  const std::uint32_t cs = access(false, regs::kResultCountSegment, 0);
+  r.count = static_cast<std::uint16_t>(cs & 0xFFFF);
+  r.segment = static_cast<SegmentNumber>(cs >> 16);
+  access(true, regs::kFlush, 0);
+  ++stats_.records;
+  return r;
+}
+
+void ImageProcessor::send(RayMessage m) {
+  work(params_.dsp.message_cycles);
+  qk_.sync();  // messages leave at the DSP's own time
+  ++stats_.messages_sent;
+  machine_.route(index_, m);
+}
+
+void ImageProcessor::forward_or_finish(RayMessage m, const FixedPoint3& next) {
+  if (!render::inside_cube(next, params_.memory.clen)) {  // the ray leaves the volume: done
+    qk_.sync();
+    machine_.final_value(index_, m);
+    ++stats_.finals;
+    return;
+  }
+  m.first = next;
+  m.destination = render::owner(next, machine_.geometry().sclen, params_.memory.p);
+  send(m);
+}
+
+void ImageProcessor::segment(RayMessage m) {
+  ++stats_.segments;
+  render::RayState& st = m.state;
+  FixedPoint3 p = m.first;
+  if (st.previewing) {  // previewing: search until the threshold or the end of the segment
+    ++stats_.searches;
+    issue(Opcode::Search, p, m.increment);
+    const ResultRecord end = wait_record();
+    if (!(end.flags & kFlagThresholdExceeded)) {
+      forward_or_finish(m, render::advance(p, m.increment, end.count));
+      return;
+    }
+    p = render::advance(p, m.increment, end.count - 1u);  // the point that exceeded it
+    st.previewing = false;
+  }
+  ++stats_.traces;
+  issue(Opcode::Trace1, p, m.increment);
+  for (;;) {
+    const ResultRecord r = wait_record();
+    if (r.flags & kFlagEndOfSegment) {
+      if (st.terminated) {
+        qk_.sync();
+        machine_.final_value(index_, m);
+        ++stats_.finals;
+      } else {
+        forward_or_finish(m, render::advance(p, m.increment, r.count));
+      }
+      return;
+    }
+    if (st.terminated) continue;  // the rest of the segment is read and dropped
+    work(params_.dsp.shade_cycles + params_.dsp.composite_cycles);
+    render::shade_and_composite(st, r, params_.render);
+  }
+}
+
+void ImageProcessor::rtp_main() {
+  voxel_processor.align_clock_to_now();
+  // Load the segment lookup table and the previewing threshold.
+  for (int s = 0; s < kSegmentCount; ++s) {
+    const LutEntry& e = params_.render.lut[static_cast<std::size_t>(s)];
+    access(true, regs::kLutIndex, static_cast<std::uint32_t>(s));
+    access(true, regs::kLutEntry, e.r | e.g << 8 | e.b << 16 | static_cast<std::uint32_t>(e.opacity) << 24);
+    access(true, regs::kLutHighlight, e.highlight);
+    access(true, regs::kOpcode, static_cast<std::uint32_t>(Opcode::LutWrite));
+  }
+  issue(Opcode::LoadThreshold, FixedPoint3{}, FixedPoint3{}, params_.render.threshold);
+  // Ray initiation (2.2): the rays whose first point lies in one of this processor's subcubes.
+  const render::ViewParams& v = params_.render.view;
+  const int clen = params_.memory.clen, sclen = machine_.geometry().sclen;
+  for (int y = 0; y < v.height; ++y)
+    for (int x = 0; x < v.width; ++x) {
+      const render::Ray ray = render::setup_ray(v, clen, x, y);
+      if (!ray.hits) {
+        if (index_ == 0) machine_.count_background();
+        continue;
+      }
+      if (render::owner(ray.first, sclen, params_.memory.p) != index_) continue;
+      work(params_.dsp.ray_setup_cycles);
+      RayMessage m;
+      m.pixel = static_cast<std::uint32_t>(y * v.width + x);
+      m.first = ray.first;
+      m.increment = ray.increment;
+      m.state.previewing = params_.render.previewing;
+      m.destination = index_;
+      ++stats_.rays_started;
+      machine_.ray_started();
+      inbox_.push_back(m);
+    }
+  for (;;) {
+    while (!inbox_.empty()) {
+      RayMessage m = inbox_.front();
+      inbox_.pop_front();
+      segment(m);
+    }
+    qk_.sync();
+    if (inbox_.empty()) sc_core::wait(inbox_event_);
+  }
+}
+
+void ImageProcessor::iop_main() {
+  for (;;) {
+    sc_core::wait(arrival_event_.default_event());
+    const sc_core::sc_time now = sc_core::sc_time_stamp();
+    while (!pending_.empty() && pending_.begin()->first <= now) {
+      RayMessage m = pending_.begin()->second;
+      pending_.erase(pending_.begin());
+      if (m.destination == index_) {  // for this processor's ray tracing processor
+        work(params_.dsp.message_cycles);
+        inbox_.push_back(m);
+        inbox_event_.notify(sc_core::SC_ZERO_TIME);
+      } else {  // store and forward, further along the same direction
+        ++stats_.messages_forwarded;
+        machine_.route(index_, m);
+      }
+    }
+  }
+}
+
+}  // namespace div2a::machine

@@ -1,0 +1,57 @@
+// Parameters of the whole machine (paper figure 2.2): image processors in a ring, the central
+// bus, the DSP's time. Plain structs; docs/machine.md gives the defaults' sources.
+#pragma once
+
+#include "common/config.hpp"
+#include "rendering/ray_software.hpp"
+
+namespace div2a::machine {
+
+// The TMS320C40 (ray tracing processor): a 40 MHz part executes one instruction per 50 ns cycle.
+// Cycles per task are estimates of its software (docs/machine.md).
+struct DspCostModel {
+  double cycle_ns = 50.0;
+  int ray_setup_cycles = 150;      // view transform, box clipping, fixed-point conversion
+  int shade_cycles = 90;           // one trace1 record: normal, Phong terms, surface probability
+  int composite_cycles = 20;       // one front-to-back step
+  int message_cycles = 60;         // build or unpack a ray message
+  int port_access_cycles = 1;      // one access to the voxel processor's registers
+};
+
+// A bidirectional link between ring neighbours: the C40's communication ports move 20 Mbyte/s
+// each way (TMS320C40 data sheet); a message is forwarded once it has fully arrived.
+struct LinkParams {
+  double bytes_per_second = 20e6;
+  double latency_ns = 100.0;
+};
+
+// The central bus: shared by all image processors, first come first served.
+struct BusParams {
+  int width_bytes = 4;
+  double clock_mhz = 25.0;
+};
+
+struct MachineParams {
+  VoxelProcessorConfig memory;  // clen, p, ilv
+  render::RenderParams render;
+  DspCostModel dsp;
+  LinkParams link;
+  BusParams bus;
+  double vp_clock_period_ns = 25.0;
+  double sram_access_ns = 20.0;
+};
+
+// The ray message of paper 2.2: the first resampling point of the segment, the increment, the
+// light emission so far, the pixel, and whether the ray is still previewing. 12 words (48 bytes).
+struct RayMessage {
+  std::uint32_t pixel = 0;
+  FixedPoint3 first;
+  FixedPoint3 increment;
+  render::RayState state;
+  int destination = 0;
+  std::uint32_t hops = 0;
+};
+constexpr int kRayMessageBytes = 48;
+constexpr int kFinalValueBytes = 20;  // pixel address and RGBA to the frame buffer unit
+
+}  // namespace div2a::machine
