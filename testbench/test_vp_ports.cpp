@@ -136,7 +136,7 @@ TEST_CASE("ports: instructions through P0, results through P1, equal to the gold
   CHECK(got == want);
 }
 
-TEST_CASE("ports: a full instruction FIFO makes the OPCODE write wait", "[vp][ports]") {
+TEST_CASE("ports: a full instruction FIFO makes the OPCODE write wait in simulated time", "[vp][ports]") {
   vptest::fresh_simcontext();
   Fixture f;
   std::vector<sc_core::sc_time> delays;
@@ -154,9 +154,10 @@ TEST_CASE("ports: a full instruction FIFO makes the OPCODE write wait", "[vp][po
     t.increment = FixedPoint3{0, 0, kCoordOne / 64};                              // 64 points per voxel
     f.dsp.issue(t);
     f.dsp.write(regs::kOpcode, static_cast<std::uint32_t>(Opcode::Resample));
-    for (int i = 0; i < 8; ++i) {
+    for (int i = 0; i < 8; ++i) {  // each access costs one bus cycle, plus any wait states
+      const sc_core::sc_time before = sc_core::sc_time_stamp();
       f.dsp.write(regs::kOpcode, static_cast<std::uint32_t>(Opcode::Resample));
-      delays.push_back(f.dsp.last_delay);
+      delays.push_back(sc_core::sc_time_stamp() - before - f.dsp.bus_cycle);
     }
     sc_core::sc_stop();
   });
@@ -164,4 +165,49 @@ TEST_CASE("ports: a full instruction FIFO makes the OPCODE write wait", "[vp][po
   REQUIRE(delays.size() == 8);
   for (int i = 0; i < 7; ++i) CHECK(delays[static_cast<std::size_t>(i)] == sc_core::SC_ZERO_TIME);
   CHECK(delays[7] > sc_core::SC_ZERO_TIME);  // waited for the trace to free stage 1
+}
+
+TEST_CASE("ports: results read through P1 while P0 waits on a full instruction FIFO", "[vp][ports]") {
+  // The DSP's two buses at once: a writer thread keeps the instruction FIFO full while a reader
+  // thread drains the results; no write is refused and every record arrives.
+  vptest::fresh_simcontext();
+  Fixture f;
+  std::size_t read = 0;
+  bool refused = false, writer_done = false;
+  struct Runner : sc_core::sc_module {
+    SC_HAS_PROCESS(Runner);
+    std::function<void()> a, b;
+    Runner(sc_core::sc_module_name n, std::function<void()> x, std::function<void()> y)
+        : sc_core::sc_module(n), a(std::move(x)), b(std::move(y)) {
+      SC_THREAD(run_a);
+      SC_THREAD(run_b);
+    }
+    void run_a() { a(); }
+    void run_b() { b(); }
+  };
+  Runner runner(
+      "runner",
+      [&] {
+        Instruction t;
+        t.op = Opcode::Trace2;
+        t.point = FixedPoint3{make_coord(16, 0), make_coord(1, 0), make_coord(1, 0)};
+        t.increment = FixedPoint3{0, 0, kCoordOne / 64};
+        f.dsp.issue(t);
+        for (int i = 0; i < 40; ++i) {
+          f.dsp.write(regs::kOpcode, static_cast<std::uint32_t>(Opcode::Resample));
+          refused |= f.dsp.last != tlm::TLM_OK_RESPONSE;
+        }
+        writer_done = true;
+      },
+      [&] {
+        while (!writer_done || (f.dsp.read(regs::kStatus) & (regs::kStatusBusy | regs::kStatusResultValid)))
+          if (f.dsp.read(regs::kResultValue) & regs::kResultValidBit) {
+            f.dsp.write(regs::kFlush, 0);
+            ++read;
+          }
+        sc_core::sc_stop();
+      });
+  sc_core::sc_start();
+  CHECK_FALSE(refused);
+  CHECK(read == 1u + 64u * 15u + 40u);  // trace2: points from z = 1 to 15.98 and the end record, then 40 resamples
 }

@@ -202,3 +202,44 @@ TEST_CASE("mixed streams: arrival order and the paper's blocking cycles for ever
     CHECK(checked.size() == 13);  // every instruction type but the FIFO clock
   }
 }
+
+TEST_CASE("the counter limit ends a segment: 13 + 65536 cycles, or 7 * 65535 + 14 for trace1", "[vp][timing]") {
+  // A zero increment never leaves the subcube: the VI's full counter stops the ray like the
+  // threshold does (stop seen two cycles after stage 13), at the 65536th point.
+  vptest::fresh_simcontext();
+  vp::VoxelProcessor m("vp", params(32, 1, 1));
+  std::vector<Instruction> program;
+  for (Opcode op : {Opcode::Search, Opcode::Trace2, Opcode::Trace1}) {
+    Instruction t = make(op);
+    t.point = FixedPoint3{make_coord(3, 5), make_coord(4, 6), make_coord(5, 7)};
+    program.push_back(t);
+  }
+  program.push_back(make(Opcode::Resample));
+  const Timed t = run_timed(m, program);
+  REQUIRE(t.issues.size() == 4);
+  CHECK(t.issues[1].cycle - t.issues[0].cycle == 13u + 65536u);
+  CHECK(t.issues[2].cycle - t.issues[1].cycle == 13u + 65536u);
+  CHECK(t.issues[3].cycle - t.issues[2].cycle == 7u * 65535u + 14u);
+  CHECK(t.records[0].flags == (kFlagEndOfSegment | kFlagCountLimit));
+}
+
+TEST_CASE("latency of read, lookup-table read and search records", "[vp][timing]") {
+  vptest::fresh_simcontext();
+  vp::VoxelProcessor m("vp", params(32, 1, 1));
+  const std::uint64_t access_to_record = vp::kStageFifoWrite - vp::kStageIssue + 1;  // 38
+  Instruction rd = make(Opcode::ReadVoxel), lr = make(Opcode::LutRead);
+  rd.voxel = Voxel3{3, 4, 5};
+  for (const Instruction& in : {rd, lr}) {
+    const Timed t = run_timed(m, {in});
+    CHECK(t.record_cycles[0] - t.issues[0].cycle == access_to_record);
+  }
+  // Search over a segment of n = 27 points that never exceeds the reset threshold: the end
+  // record rides on point n + 1.
+  Instruction s = make(Opcode::Search);
+  s.point = FixedPoint3{make_coord(5, 0), make_coord(6, 0), make_coord(7, 0)};
+  s.increment = FixedPoint3{kCoordOne, 0, 0};
+  const Timed t = run_timed(m, {s});
+  REQUIRE(t.records.size() == 1);
+  CHECK(t.records[0].count == 27);
+  CHECK(t.record_cycles[0] - t.issues[0].cycle == access_to_record + 27);
+}

@@ -37,6 +37,7 @@ class Controller {
   // One cycle: `head_valid`/`head` describe this chip's FIFO head; sync_stop frees stage 1.
   IssueDecision step(bool head_valid, Opcode head, bool sync_stop);
   const ControllerState& state() const { return state_; }
+  ControlVector continuation() const { return continuation_; }
   ControllerState& state_for_fault_injection() { return state_; }
   bool ray_active() const;
 

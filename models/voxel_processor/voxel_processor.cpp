@@ -69,8 +69,8 @@ void VoxelProcessor::enable_tracing(const std::string& path, std::uint64_t first
   t->carries = w.add("carries_vi_to_ag", 3);
   t->instruction_fifo = w.add("instruction_fifo_fill", 4);
   t->result_fifo = w.add("result_fifo_fill", 5);
-  w.begin_scope("address_generator");
-  for (int k = kStageIssue; k <= kStageSelect; ++k) {
+  w.begin_scope("address_generator");  // stage 4 (the banks) shows the AG's copy
+  for (int k = kStageIssue; k <= kStageMemory; ++k) {
     t->cv[static_cast<std::size_t>(k)] = w.add("stage" + std::to_string(k) + "_cv", ControlVector::kBits);
     t->valid[static_cast<std::size_t>(k)] = w.add("stage" + std::to_string(k) + "_valid", 1);
   }
@@ -120,7 +120,7 @@ void VoxelProcessor::trace_cycle(bool hold, bool sync_stop, bool vi_stop, const 
   w.set(s.carries, static_cast<std::uint64_t>(carries[0] | carries[1] << 1 | carries[2] << 2));
   w.set(s.instruction_fifo, static_cast<std::uint64_t>(ag_.fifo_count()));
   w.set(s.result_fifo, static_cast<std::uint64_t>(vi_.result_count()));
-  const MemoryCommand& q = r3_.q();
+  const MemoryCommand& q = traced_command_;
   w.set(s.r3_cs, q.cs);
   w.set(s.r3_we_value, q.we_value);
   w.set(s.r3_we_segment, q.we_segment);
@@ -131,8 +131,7 @@ void VoxelProcessor::trace_cycle(bool hold, bool sync_stop, bool vi_stop, const 
     w.set(s.r3_address[static_cast<std::size_t>(b)], q.cs >> b & 1 ? q.address[static_cast<std::size_t>(b)] : 0);
   const std::uint64_t t = t_ - (hold ? 0 : 1);  // the pipeline cycle the stages worked in
   for (int k = kStageIssue; k <= kStageFifoWrite; ++k) {
-    if (k == kStageMemory) continue;
-    const ControlVector cv = k <= kStageSelect ? ag_.stage_cv(t, k) : vi_.stage_cv(t, k);
+    const ControlVector cv = k <= kStageMemory ? ag_.stage_cv(t, k) : vi_.stage_cv(t, k);
     w.set(s.cv[static_cast<std::size_t>(k)], cv.bits());
     w.set(s.valid[static_cast<std::size_t>(k)], cv.valid());
   }
@@ -203,7 +202,7 @@ bool VoxelProcessor::flush() {
 
 bool VoxelProcessor::idle() const {
   return ag_.fifo_count() == 0 && !ag_.controller().state().busy &&
-         (!ever_issued_ || t_ > last_access_t_ + kStageFifoWrite);
+         (!ever_issued_ || t_ >= last_access_t_ + kStageFifoWrite);
 }
 
 void VoxelProcessor::inject_controller_upset(int chip, std::uint64_t at, int bit) { upset_ = Upset{chip, at, bit}; }
@@ -223,6 +222,7 @@ void VoxelProcessor::step() {
   ++cycle_;
   if (vi_.hold(t_)) {  // the result FIFO is full and a record waits: every stage holds (docs)
     ++hold_cycles_;
+    if (lockstep_check_) check_lockstep(IssueDecision{}, IssueDecision{}, IssueDecision{});
     if (trace_) trace_cycle(true, false, vi_.stop_out(), {0, 0, 0});
     return;
   }
@@ -233,6 +233,7 @@ void VoxelProcessor::step() {
   // Back to front, so that each stage reads what the stage before it held at the clock edge.
   vi_.back_end(t);
   si_.back_end(t, outcome);
+  if (trace_) traced_command_ = r3_.q();  // what R3 drives in this cycle, for the waveform
   if (t >= kStageMemory - kStageIssue) {
     const MemoryCommand& cmd = r3_.q();
     BankData data;
@@ -273,8 +274,10 @@ void VoxelProcessor::check_lockstep(const IssueDecision& a, const IssueDecision&
   const ControllerState& cv = vi_.controller().state();
   const ControllerState& cs = si_.controller().state();
   std::string what;
-  if (ca != cv) what = "VI controller state differs from the AG's";
-  else if (ca != cs) what = "SI controller state differs from the AG's";
+  if (ca != cv || ag_.controller().continuation() != vi_.controller().continuation())
+    what = "VI controller state differs from the AG's";
+  else if (ca != cs || ag_.controller().continuation() != si_.controller().continuation())
+    what = "SI controller state differs from the AG's";
   else if (a.cv != v.cv || a.pop != v.pop) what = "VI stage-1 control vector differs from the AG's";
   else if (a.cv != s.cv || a.pop != s.pop) what = "SI stage-1 control vector differs from the AG's";
   if (!what.empty()) mismatch_ = LockstepMismatch{cycle_ - 1, what};
@@ -344,6 +347,9 @@ std::uint32_t VoxelProcessor::read_register(std::uint32_t address) {
       return r.lut.highlight;
     case kCycle:
       return static_cast<std::uint32_t>(cycle_);
+    case kOpcode:
+    case kFlush:
+      return 0;  // write-only
     default:
       return operand_regs_[address / 4 % operand_regs_.size()];  // operand registers read back
   }
@@ -375,15 +381,36 @@ void VoxelProcessor::write_register(std::uint32_t address, std::uint32_t data, s
       const std::uint32_t e = operand_regs_[kLutEntry / 4];
       in.lut = LutEntry{static_cast<std::uint8_t>(e), static_cast<std::uint8_t>(e >> 8), static_cast<std::uint8_t>(e >> 16),
                         static_cast<std::uint8_t>(e >> 24), static_cast<std::uint8_t>(operand_regs_[kLutHighlight / 4])};
-      // A full instruction FIFO makes the write wait (wait states) until an entry is free. If the
-      // pipeline is held by a full result FIFO nothing can free one: the DSP would hang, so the
-      // write is refused and flagged instead.
+      if (in.op == Opcode::FifoClock) {  // the same as a FLUSH write
+        if (!flush()) sticky_ |= kStickyUnderflow;
+        return;
+      }
+      // A full instruction FIFO makes the write wait (wait states) until an entry is free. From a
+      // thread the wait is real simulated time, so that another initiator (the DSP's other bus,
+      // reading results through P1) runs meanwhile; otherwise the pipeline is stepped here and the
+      // wait added to the delay. If nothing frees an entry for kWriteWaitLimit cycles while the
+      // pipeline is held by a full result FIFO, the DSP would hang: the write is refused instead.
       const sc_core::sc_time period(params_.clock_period_ns, sc_core::SC_NS);
+      const sc_core::sc_process_handle me = sc_core::sc_get_current_process_handle();
+      const bool in_thread = me.valid() && (me.proc_kind() == sc_core::SC_THREAD_PROC_ ||
+                                            me.proc_kind() == sc_core::SC_CTHREAD_PROC_);
+      if (in_thread && !ag_.fifo_full()) return void(push(in));
+      if (in_thread) {
+        sc_core::wait(delay);  // the initiator's local time becomes simulated time
+        delay = sc_core::SC_ZERO_TIME;
+      }
+      constexpr std::uint64_t kWriteWaitLimit = 1u << 20;
+      std::uint64_t held_waiting = 0;
       while (!push(in)) {
-        const std::uint64_t holds = hold_cycles_;
-        step();
-        delay += period;
-        if (hold_cycles_ != holds && ag_.fifo_full() && vi_.hold(t_)) {
+        if (in_thread) {
+          sc_core::wait(period);
+          catch_up(sc_core::sc_time_stamp());
+        } else {
+          step();
+          delay += period;
+        }
+        held_waiting = vi_.hold(t_) ? held_waiting + 1 : 0;
+        if (held_waiting > kWriteWaitLimit) {
           sticky_ |= kStickyOverflow;
           ok = false;
           return;
@@ -405,9 +432,17 @@ void VoxelProcessor::write_register(std::uint32_t address, std::uint32_t data, s
 
 void VoxelProcessor::b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {
   const std::uint64_t address = trans.get_address();
-  if (trans.get_data_length() != 4 || trans.get_streaming_width() < 4 || trans.get_byte_enable_ptr() != nullptr) {
+  if (trans.get_data_length() != 4 || trans.get_streaming_width() < 4) {
     trans.set_response_status(tlm::TLM_BURST_ERROR_RESPONSE);
     return;
+  }
+  if (const unsigned char* be = trans.get_byte_enable_ptr()) {  // whole words only
+    const unsigned n = trans.get_byte_enable_length();
+    for (unsigned i = 0; i < 4; ++i)
+      if (n == 0 || be[i % n] != TLM_BYTE_ENABLED) {
+        trans.set_response_status(tlm::TLM_BYTE_ENABLE_ERROR_RESPONSE);
+        return;
+      }
   }
   if (address % 4 != 0 || address > regs::kLastRegister) {
     trans.set_response_status(tlm::TLM_ADDRESS_ERROR_RESPONSE);

@@ -144,6 +144,7 @@ class VoxelProcessor : public sc_core::sc_module {
   std::optional<Upset> upset_;
 
   std::unique_ptr<TraceState> trace_;
+  MemoryCommand traced_command_{};
 
   // Port register file (operand latches and sticky status).
   std::array<std::uint32_t, 16> operand_regs_{};

@@ -3,6 +3,16 @@
 namespace div2a::vp {
 
 namespace {
+// What stages 5-12 and 14-38 do, decided from the control vector alone.
+bool tree_works(const ControlVector& cv) {
+  const auto acc = cv.access();
+  return cv.valid() && (acc == ControlVector::kOctetRead || acc == ControlVector::kVoxelRead);
+}
+bool gradient_works(const ControlVector& cv) {
+  return cv.valid() && cv.flag(ControlVector::kWithGradient) && cv.gradient_point() == kGradientAccesses - 1 &&
+         cv.flag(ControlVector::kRecord) && !cv.flag(ControlVector::kError) &&
+         !cv.flag(ControlVector::kGradientError) && !cv.flag(ControlVector::kSquash);
+}
 // One lerp's second half: a + round_half_up(product / 4096) (docs/arithmetic.md).
 std::int32_t lerp_sum(std::int32_t a, std::int32_t product) { return a + ((product + kLerpRound) >> kWeightBits); }
 }  // namespace
@@ -35,8 +45,6 @@ IssueDecision VoxelInterpolator::stage1(std::uint64_t t, bool sync_stop, std::ar
   const IssueDecision d = controller_.step(head, head ? fifo_.front().op : Opcode::Reset, sync_stop);
   Slot& s = slot(t);
   s.cv = d.cv;
-  s.gradient = false;
-  s.tree = false;
   if (!d.cv.valid()) return d;
   if (d.pop) {
     current_ = fifo_.front();
@@ -62,8 +70,6 @@ void VoxelInterpolator::memory_input(std::uint64_t t, const MemoryCommand& ag, c
   // The AG's decisions join this chip's copy of the control vector at its input register.
   merge_ag_decisions(s.cv, ag);
   s.bank = data.value;
-  const auto acc = s.cv.access();
-  s.tree = ag.valid && (acc == ControlVector::kOctetRead || acc == ControlVector::kVoxelRead);
 }
 
 void VoxelInterpolator::end_record(Slot& s, std::uint8_t flags, VoxelValue value, bool stop) {
@@ -127,15 +133,13 @@ void VoxelInterpolator::stage13(Slot& s) {
     if (g < kGradientAccesses - 1) return;
     s.record = ViRecord{};
     s.record.count = centre_count_;
-    if (centre_error_) {
+    if (centre_error_) {  // the centre was not stored: the record is an error, no gradient below
+      s.cv.set_flag(ControlVector::kError);
       s.record.flags = kFlagError | kFlagGradientInvalid;
     } else {
       s.record.value = centre_value_;
       if (cv.flag(ControlVector::kGradientError)) s.record.flags = kFlagGradientInvalid;
-      else {
-        s.gradient = true;
-        s.samples = samples_;
-      }
+      else s.samples = samples_;
     }
     return;
   }
@@ -261,13 +265,14 @@ void VoxelInterpolator::back_end(std::uint64_t t) {
     Slot& s = slot(t - (kStageThreshold - kStageIssue));
     if (s.cv.valid()) {
       stage13(s);
-      if (s.gradient) gradient_launch_[static_cast<std::size_t>(gradients_active_++)] = t;
+      // The simulator's index of the slots the gradient stages must visit (not hardware state).
+      if (gradient_works(s.cv)) gradient_launch_[static_cast<std::size_t>(gradients_active_++)] = t;
     }
   }
   // Stages 12..5: the interpolation tree, from its output back to the multiplexor.
   auto at = [&](int stage) -> Slot* {
     Slot& s = slot(t - static_cast<std::uint64_t>(stage - kStageIssue));  // the ring starts invalid
-    return s.tree ? &s : nullptr;
+    return tree_works(s.cv) ? &s : nullptr;
   };
   if (Slot* s = at(kStageTreeOut)) s->value = static_cast<VoxelValue>(s->z);
   if (Slot* s = at(kStageLerpZ + 1)) s->z = lerp_sum(s->y[0], s->z);

@@ -91,8 +91,6 @@ class VoxelInterpolator : public sc_core::sc_module {
     std::int32_t z = 0;
     VoxelValue value = 0;
     ViRecord record;
-    bool gradient = false;  // this access launches a gradient
-    bool tree = false;      // the access reads the memory: the tree works on it
     // gradient unit registers
     std::array<VoxelValue, 6> samples{};
     std::array<std::int32_t, 3> diff{};
