@@ -94,7 +94,7 @@ target_compile_options(div2a_machine PRIVATE ${DIV2A_WARNINGS})
 
 # ---- The div2a command (main job) ----
 add_executable(div2a models/cli/div2a.cpp models/common/systemc_main.cpp)
-target_link_libraries(div2a PRIVATE div2a_golden div2a_voxel_processor div2a_volume)
+target_link_libraries(div2a PRIVATE div2a_golden div2a_golden_renderer div2a_machine div2a_output div2a_voxel_processor div2a_volume)
 target_compile_options(div2a PRIVATE ${DIV2A_WARNINGS})
 
 # ---- Benchmarks: separate targets, never registered with CTest ----
@@ -149,5 +149,7 @@ if(DIV2A_BUILD_TESTS)
   # The command line: bad input gives one clear line and a non-zero exit.
   add_test(NAME cli.rejects_bad_input
            COMMAND ${CMAKE_COMMAND} -E env bash ${CMAKE_CURRENT_SOURCE_DIR}/testbench/cli_bad_input.sh $<TARGET_FILE:div2a>)
-  add_test(NAME cli.main_job_runs COMMAND div2a --clen 64 --p 4 --ilv 1 --rays 64)
+  add_test(NAME cli.voxel_processor_check COMMAND div2a --vp-check --clen 64 --p 4 --ilv 1 --rays 64)
+  add_test(NAME cli.frame COMMAND div2a --clen 64 --p 4 --ilv 2 --pixels 32 --perspective
+           --out ${CMAKE_CURRENT_BINARY_DIR}/cli_frame)
 endif()

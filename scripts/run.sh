@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# The main job: installs what is missing, builds, and runs the default scenario.
-# Until the machine model exists: the golden voxel processor of image processor 0 of the paper's
-# machine (256^3, p = 16) on a generated sphere. Arguments go to div2a (see div2a --help).
+# The main job: installs what is missing, builds, and renders the default scenario: one frame of
+# the paper's machine (256^3 head phantom, p = 16, 256^2 pixels), checked bit for bit against the
+# golden renderer, written to results/frame.{exr,png} and results/frame_stats.json, with the
+# headline numbers. Arguments go to div2a (see div2a --help).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${DIV2A_BUILD_DIR:-$root/build}
 "$root/scripts/build.sh" >&2
+cd "$root"
 exec "$build/div2a" "$@"

@@ -18,9 +18,10 @@ check() {  # expected-key args...
 check "p: must be a power of two" --p 3
 check "clen: must be a power of two" --clen 48
 check "sclen = clen / (p * ilv) must be at least 4" --clen 64 --p 16 --ilv 2
-check "processor: must be from 0 to p-1" --p 4 --proc 4
+check "processor: must be from 0 to p-1" --vp-check --p 4 --proc 4
 check "--rays: must be an integer" --rays abc
-check "--volume: must be sphere, smooth or random" --volume cube
+check "--volume: must be head, sphere, marschner-lobb, smooth or random" --volume cube
+check "--out: the directory /nonexistent-dir does not exist" --clen 32 --p 1 --pixels 4 --out /nonexistent-dir/frame
 check "unknown option '--frobnicate'" --frobnicate 1
 check "--clen: needs a value" --clen
 exit $fail

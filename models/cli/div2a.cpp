@@ -4,6 +4,9 @@
 // the threshold is exceeded, a trace1 from that point), and the SystemC voxel processor runs the
 // same stream. It prints what was computed, checks every record of the model against the golden
 // and the model's cycles against the paper's formulas, and shows the pin report.
+#include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +19,9 @@
 #include "golden/addressing.hpp"
 #include "golden/instruction_timing.hpp"
 #include "golden/voxel_processor_golden.hpp"
+#include "golden/golden_renderer.hpp"
+#include "machine/div2a_machine.hpp"
+#include "output/image_io.hpp"
 #include "timing/memory_path.hpp"
 #include "voxel_processor/driver.hpp"
 #include "voxel_processor/voxel_processor.hpp"
@@ -35,6 +41,12 @@ struct Options {
   std::string vcd;  // optional waveform of the first rays
   bool clocking = false;
   double sram_ns = 20.0;
+  bool vp_check = false;          // the voxel processor alone (golden against SystemC)
+  int pixels = 256;
+  std::string out = "results/frame";
+  bool perspective = false, previewing = true, early = true;
+  bool volume_given = false;
+  bool threshold_given = false;
 };
 
 [[noreturn]] void usage_error(const std::string& message) {
@@ -55,9 +67,14 @@ long parse_int(const char* key, const char* text, long lo, long hi) {
 
 void print_help() {
   std::printf(
-      "usage: div2a [--clen N] [--p P] [--ilv I] [--proc K] [--rays R] [--seed S]\n"
-      "             [--volume sphere|smooth|random] [--threshold T] [--vcd FILE]\n"
-      "Runs the voxel processor of image processor K on a generated volume, in the golden\n"
+      "usage: div2a [--clen N] [--p P] [--ilv I] [--pixels W] [--volume head|sphere|marschner-lobb|smooth|random]\n"
+      "             [--perspective] [--no-previewing] [--no-early-termination] [--threshold T] [--out PREFIX]\n"
+      "       div2a --vp-check [--clen N] [--p P] [--ilv I] [--proc K] [--rays R] [--seed S] [--vcd FILE]\n"
+      "       div2a --clocking [--sram-ns N]\n"
+      "Renders one frame of the DIV2A machine (default: the paper's 256^3, p 16, 256^2 pixels on the\n"
+      "head phantom), checks it bit for bit against the golden renderer, writes PREFIX.exr, .png and\n"
+      "_stats.json (default results/frame) and prints the headline numbers.\n"
+      "--vp-check runs the voxel processor of image processor K on a generated volume, in the golden\n"
       "reference and in the SystemC model: loads it with store instructions, casts R rays\n"
       "(search, then trace1 from where the threshold is exceeded), compares every result record\n"
       "and the cycles with the paper's formulas (section 3.8), and prints the pin report.\n"
@@ -77,6 +94,22 @@ Options parse(int argc, char** argv) {
       o.clocking = true;
       continue;
     }
+    if (a == "--vp-check") {
+      o.vp_check = true;
+      continue;
+    }
+    if (a == "--perspective") {
+      o.perspective = true;
+      continue;
+    }
+    if (a == "--no-previewing") {
+      o.previewing = false;
+      continue;
+    }
+    if (a == "--no-early-termination") {
+      o.early = false;
+      continue;
+    }
     if (i + 1 >= argc) usage_error(a + ": needs a value (see --help)");
     const char* v = argv[++i];
     if (a == "--clen") o.config.clen = static_cast<int>(parse_int("--clen", v, 1, 1 << 20));
@@ -85,13 +118,20 @@ Options parse(int argc, char** argv) {
     else if (a == "--proc") o.processor = static_cast<int>(parse_int("--proc", v, 0, 1 << 20));
     else if (a == "--rays") o.rays = static_cast<int>(parse_int("--rays", v, 1, 1 << 24));
     else if (a == "--seed") o.seed = static_cast<std::uint32_t>(parse_int("--seed", v, 0, 0x7fffffff));
-    else if (a == "--threshold") o.threshold = static_cast<VoxelValue>(parse_int("--threshold", v, 0, kValueMax));
+    else if (a == "--threshold") {
+      o.threshold = static_cast<VoxelValue>(parse_int("--threshold", v, 0, kValueMax));
+      o.threshold_given = true;
+    }
     else if (a == "--vcd") o.vcd = v;
+    else if (a == "--pixels") o.pixels = static_cast<int>(parse_int("--pixels", v, 1, 4096));
+    else if (a == "--out") o.out = v;
     else if (a == "--sram-ns") o.sram_ns = static_cast<double>(parse_int("--sram-ns", v, 1, 1000));
     else if (a == "--volume") {
       o.volume = v;
-      if (o.volume != "sphere" && o.volume != "smooth" && o.volume != "random")
-        usage_error("--volume: must be sphere, smooth or random (got '" + o.volume + "')");
+      o.volume_given = true;
+      if (o.volume != "head" && o.volume != "sphere" && o.volume != "smooth" && o.volume != "random" &&
+          o.volume != "marschner-lobb")
+        usage_error("--volume: must be head, sphere, marschner-lobb, smooth or random (got '" + o.volume + "')");
     } else {
       usage_error("unknown option '" + a + "' (see --help)");
     }
@@ -112,11 +152,125 @@ void print_clocking(double sram_ns) {
   }
 }
 
+Volume make_volume(const Options& o, int clen) {
+  if (o.volume == "sphere") return make_sphere_volume(clen);
+  if (o.volume == "smooth") return make_smooth_volume(clen, o.seed);
+  if (o.volume == "random") return make_random_volume(clen, o.seed);
+  if (o.volume == "marschner-lobb") return make_marschner_lobb(clen);
+  return make_head_phantom(clen);
+}
+
+void write_text_file(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".part";
+  FILE* f = std::fopen(tmp.c_str(), "w");
+  if (!f || std::fwrite(text.data(), 1, text.size(), f) != text.size() || std::fclose(f) != 0) {
+    if (f) std::fclose(f);
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot write");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot write");
+  }
+}
+
+// One frame of the machine against the golden renderer, written out with its headline numbers.
+int run_frame(const Options& o) {
+  machine::MachineParams mp;
+  mp.memory = o.config;
+  mp.render.view.width = mp.render.view.height = o.pixels;
+  mp.render.view.perspective = o.perspective;
+  mp.render.previewing = o.previewing;
+  mp.render.early_termination = o.early;
+  if (o.threshold_given) mp.render.threshold = o.threshold;
+  mp.render.lut = render::default_lut();
+  if (o.volume == "marschner-lobb") mp.render.lut[1] = LutEntry{220, 200, 120, 40, 120};
+  const Geometry g = make_geometry(mp.memory);
+  // Fail before the long work if the results cannot be written.
+  const std::string::size_type slash = o.out.rfind('/');
+  const std::string dir = slash == std::string::npos ? "." : o.out.substr(0, slash == 0 ? 1 : slash);
+  if (access(dir.c_str(), W_OK) != 0)
+    throw std::runtime_error("--out: the directory " + dir + " does not exist or is not writable");
+  std::printf("DIV2A machine: %d^3 %s, p %d, ilv %d (sclen %d), %dx%d pixels, %s view, previewing %s, early termination %s\n",
+              g.clen, o.volume.c_str(), g.p, g.ilv, g.sclen, o.pixels, o.pixels, o.perspective ? "perspective" : "parallel",
+              o.previewing ? "on" : "off", o.early ? "on" : "off");
+  const auto t0 = std::chrono::steady_clock::now();
+  const Volume volume = make_volume(o, g.clen);
+  golden::RenderStats gs;
+  const Image want = golden::render(volume, mp.render, &gs);
+  const auto t1 = std::chrono::steady_clock::now();
+  machine::Div2aMachine m("div2a", mp, volume);
+  const auto t2 = std::chrono::steady_clock::now();
+  const Image got = m.render_frame();
+  const auto t3 = std::chrono::steady_clock::now();
+  const machine::FrameStats& s = m.stats();
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < want.rgba.size(); ++i) differ += got.rgba[i] != want.rgba[i];
+  const bool conserved = s.rays_finished == s.rays_started && s.rays_started + s.background == s.pixels &&
+                         s.pixels_written_twice == 0;
+  // What bounds the frame: the busiest DSP, voxel processor, link direction, or the bus.
+  double dsp = 0, vpt = 0, link = 0;
+  for (int i = 0; i < g.p; ++i) {
+    dsp = std::max(dsp, m.image_processor(i).stats().dsp_busy.to_seconds());
+    vpt = std::max(vpt, s.vp_busy_cycles[static_cast<std::size_t>(i)] * mp.vp_clock_period_ns * 1e-9);
+    if (g.p > 1)
+      for (int d = 0; d < 2; ++d) link = std::max(link, m.link(i).direction(d).busy_time.to_seconds());
+  }
+  const double bus = m.bus().busy_time().to_seconds(), frame = s.frame_time.to_seconds();
+  const char* bound = dsp >= vpt && dsp >= link && dsp >= bus ? "the ray tracing processors (DSPs)"
+                      : vpt >= link && vpt >= bus           ? "the voxel processors"
+                      : link >= bus                         ? "the ring links"
+                                                            : "the central bus";
+  std::printf("  frame: %.3f ms simulated = %.1f frames per second; bounded by %s\n", frame * 1e3,
+              frame > 0 ? 1.0 / frame : 0.0, bound);
+  std::printf("  busiest: DSP %.3f ms, voxel processor %.3f ms (%.1f frames/s if it alone bounded), link %.3f ms, bus %.3f ms\n",
+              dsp * 1e3, vpt * 1e3, vpt > 0 ? 1.0 / vpt : 0.0, link * 1e3, bus * 1e3);
+  std::printf("  rays %llu started, %llu finished, %llu background; %llu ray messages, %llu hops; %llu points previewed, %llu shaded (golden)\n",
+              static_cast<unsigned long long>(s.rays_started), static_cast<unsigned long long>(s.rays_finished),
+              static_cast<unsigned long long>(s.background), static_cast<unsigned long long>(s.messages),
+              static_cast<unsigned long long>(s.hops), static_cast<unsigned long long>(gs.points_previewed),
+              static_cast<unsigned long long>(gs.points_shaded));
+  std::printf("  image: %s the golden renderer (%zu values differ); every pixel once: %s\n",
+              differ == 0 ? "bit-identical to" : "DIFFERENT from", differ, conserved ? "yes" : "NO");
+  std::printf("  wall time: golden %.2f s, machine load %.2f s, machine frame %.2f s\n",
+              std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count(),
+              std::chrono::duration<double>(t3 - t2).count());
+  write_exr(o.out + ".exr", got);
+  write_png(o.out + ".png", got);
+  char json[2048];
+  std::snprintf(json, sizeof json,
+                "{\n  \"clen\": %d, \"p\": %d, \"ilv\": %d, \"pixels\": %d, \"volume\": \"%s\",\n"
+                "  \"frame_ms\": %.6f, \"frames_per_second\": %.4f, \"bound_by\": \"%s\",\n"
+                "  \"busiest_dsp_ms\": %.6f, \"busiest_voxel_processor_ms\": %.6f, \"busiest_link_ms\": %.6f, \"bus_ms\": %.6f,\n"
+                "  \"rays_started\": %llu, \"rays_finished\": %llu, \"background\": %llu, \"messages\": %llu, \"hops\": %llu,\n"
+                "  \"bit_identical_to_golden\": %s, \"each_pixel_once\": %s\n}\n",
+                g.clen, g.p, g.ilv, o.pixels, o.volume.c_str(), frame * 1e3, frame > 0 ? 1.0 / frame : 0.0, bound,
+                dsp * 1e3, vpt * 1e3, link * 1e3, bus * 1e3, static_cast<unsigned long long>(s.rays_started),
+                static_cast<unsigned long long>(s.rays_finished), static_cast<unsigned long long>(s.background),
+                static_cast<unsigned long long>(s.messages), static_cast<unsigned long long>(s.hops),
+                differ == 0 ? "true" : "false", conserved ? "true" : "false");
+  write_text_file(o.out + "_stats.json", json);
+  std::printf("  wrote %s.exr, %s.png, %s_stats.json\n", o.out.c_str(), o.out.c_str(), o.out.c_str());
+  return differ == 0 && conserved ? 0 : 1;
+}
+
 int sc_main(int argc, char** argv) {
-  const Options o = parse(argc, argv);
+  Options o = parse(argc, argv);
   if (o.clocking) {
     print_clocking(o.sram_ns);
     return 0;
+  }
+  if (!o.vp_check) {
+    if (!o.volume_given) o.volume = "head";
+    try {
+      return run_frame(o);
+    } catch (const ConfigError& e) {
+      std::fprintf(stderr, "div2a: %s\n", e.what());
+      return 2;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "div2a: %s\n", e.what());
+      return 2;
+    }
   }
   try {
     const Geometry g = make_geometry(o.config);

@@ -72,7 +72,18 @@ void Div2aMachine::final_value(int, const RayMessage& m) {
 }
 
 Image Div2aMachine::render_frame() {
+  std::vector<std::uint64_t> busy0, hold0;
+  for (const auto& ip : ips_) {
+    busy0.push_back(ip->voxel_processor.issue_cycles());
+    hold0.push_back(ip->voxel_processor.hold_cycles());
+  }
   sc_core::sc_start();
+  stats_.vp_busy_cycles.clear();
+  stats_.vp_hold_cycles.clear();
+  for (std::size_t i = 0; i < ips_.size(); ++i) {
+    stats_.vp_busy_cycles.push_back(ips_[i]->voxel_processor.issue_cycles() - busy0[i]);
+    stats_.vp_hold_cycles.push_back(ips_[i]->voxel_processor.hold_cycles() - hold0[i]);
+  }
   stats_.messages = 0;
   for (const auto& ip : ips_) stats_.messages += ip->stats().messages_sent;
   return frame_;

@@ -21,6 +21,8 @@ struct FrameStats {
   std::uint64_t messages = 0, hops = 0, pixels_written_twice = 0;
   sc_core::sc_time frame_time = sc_core::SC_ZERO_TIME;  // last final value in the frame buffer
   std::uint64_t load_cycles = 0;                        // store cycles of each voxel processor
+  std::vector<std::uint64_t> vp_busy_cycles;            // per processor: cycles stage 1 was busy in the frame
+  std::vector<std::uint64_t> vp_hold_cycles;            // per processor: cycles held by a full result FIFO
 };
 
 class Div2aMachine : public sc_core::sc_module {

@@ -186,6 +186,7 @@ void ImageProcessor::rtp_main() {
     while (!inbox_.empty()) {
       RayMessage m = inbox_.front();
       inbox_.pop_front();
+      if (m.hops > 0) work(params_.dsp.message_cycles);  // unpack a message from the ring
       segment(m);
     }
     qk_.sync();
@@ -201,7 +202,6 @@ void ImageProcessor::iop_main() {
       RayMessage m = pending_.begin()->second;
       pending_.erase(pending_.begin());
       if (m.destination == index_) {  // for this processor's ray tracing processor
-        work(params_.dsp.message_cycles);
         inbox_.push_back(m);
         inbox_event_.notify(sc_core::SC_ZERO_TIME);
       } else {  // store and forward, further along the same direction

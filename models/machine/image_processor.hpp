@@ -42,6 +42,8 @@ class ImageProcessor : public sc_core::sc_module {
     sc_core::sc_time dsp_busy = sc_core::SC_ZERO_TIME;
   };
   const Stats& stats() const { return stats_; }
+  ImageProcessor(const ImageProcessor&) = delete;
+  ImageProcessor& operator=(const ImageProcessor&) = delete;
 
  private:
   void rtp_main();
