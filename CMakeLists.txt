@@ -41,9 +41,11 @@ target_include_directories(div2a_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/model
 target_compile_options(div2a_common PRIVATE ${DIV2A_WARNINGS})
 
 # Generated volumes (phantoms, random and smooth test volumes).
+find_package(ZLIB REQUIRED)                                    # zlib1g-dev (.nii.gz)
 add_library(div2a_volume
-  models/volume/generators.cpp)
-target_link_libraries(div2a_volume PUBLIC div2a_common)
+  models/volume/generators.cpp
+  models/volume/volume_files.cpp)
+target_link_libraries(div2a_volume PUBLIC div2a_common ZLIB::ZLIB)
 target_compile_options(div2a_volume PRIVATE ${DIV2A_WARNINGS})
 
 # The golden reference: plain C++, no SystemC. Everything is compared against it.
@@ -133,7 +135,8 @@ if(DIV2A_BUILD_TESTS)
     testbench/test_vp_waveforms.cpp
     testbench/test_clocking.cpp
     testbench/test_golden_renderer.cpp
-    testbench/test_machine.cpp)
+    testbench/test_machine.cpp
+    testbench/test_volume_files.cpp)
   target_include_directories(div2a_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(div2a_tests PRIVATE div2a_golden div2a_golden_renderer div2a_output div2a_machine div2a_voxel_processor div2a_volume Catch2::Catch2
                         PkgConfig::SYSTEMC Threads::Threads)

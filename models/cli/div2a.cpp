@@ -26,6 +26,7 @@
 #include "voxel_processor/driver.hpp"
 #include "voxel_processor/voxel_processor.hpp"
 #include "volume/generators.hpp"
+#include "volume/volume_files.hpp"
 
 using namespace div2a;
 
@@ -47,6 +48,8 @@ struct Options {
   bool perspective = false, previewing = true, early = true;
   bool volume_given = false;
   bool threshold_given = false;
+  std::string nifti, labels;  // volume files (docs/volumes.md)
+  bool remap_labels = false;
 };
 
 [[noreturn]] void usage_error(const std::string& message) {
@@ -69,6 +72,7 @@ void print_help() {
   std::printf(
       "usage: div2a [--clen N] [--p P] [--ilv I] [--pixels W] [--volume head|sphere|marschner-lobb|smooth|random]\n"
       "             [--perspective] [--no-previewing] [--no-early-termination] [--threshold T] [--out PREFIX]\n"
+      "       div2a --nifti FILE [--labels FILE] [--remap-labels] ... (a real volume; clen follows from it)\n"
       "       div2a --vp-check [--clen N] [--p P] [--ilv I] [--proc K] [--rays R] [--seed S] [--vcd FILE]\n"
       "       div2a --clocking [--sram-ns N]\n"
       "Renders one frame of the DIV2A machine (default: the paper's 256^3, p 16, 256^2 pixels on the\n"
@@ -110,6 +114,10 @@ Options parse(int argc, char** argv) {
       o.early = false;
       continue;
     }
+    if (a == "--remap-labels") {
+      o.remap_labels = true;
+      continue;
+    }
     if (i + 1 >= argc) usage_error(a + ": needs a value (see --help)");
     const char* v = argv[++i];
     if (a == "--clen") o.config.clen = static_cast<int>(parse_int("--clen", v, 1, 1 << 20));
@@ -125,6 +133,8 @@ Options parse(int argc, char** argv) {
     else if (a == "--vcd") o.vcd = v;
     else if (a == "--pixels") o.pixels = static_cast<int>(parse_int("--pixels", v, 1, 4096));
     else if (a == "--out") o.out = v;
+    else if (a == "--nifti") o.nifti = v;
+    else if (a == "--labels") o.labels = v;
     else if (a == "--sram-ns") o.sram_ns = static_cast<double>(parse_int("--sram-ns", v, 1, 1000));
     else if (a == "--volume") {
       o.volume = v;
@@ -152,7 +162,7 @@ void print_clocking(double sram_ns) {
   }
 }
 
-Volume make_volume(const Options& o, int clen) {
+Volume generated_volume(const Options& o, int clen) {
   if (o.volume == "sphere") return make_sphere_volume(clen);
   if (o.volume == "smooth") return make_smooth_volume(clen, o.seed);
   if (o.volume == "random") return make_random_volume(clen, o.seed);
@@ -176,8 +186,20 @@ void write_text_file(const std::string& path, const std::string& text) {
 
 // One frame of the machine against the golden renderer, written out with its headline numbers.
 int run_frame(const Options& o) {
+  // A volume from files fixes clen; read it first, so that a bad file fails at once.
+  Volume from_file;
+  if (!o.nifti.empty()) {
+    const Samples v = read_nifti(o.nifti);
+    if (o.labels.empty()) {
+      from_file = make_volume(o.nifti, v);
+    } else {
+      const Samples l = read_nifti(o.labels);
+      from_file = make_volume(o.nifti, v, &l, o.labels, o.remap_labels);
+    }
+  }
   machine::MachineParams mp;
   mp.memory = o.config;
+  if (!o.nifti.empty()) mp.memory.clen = from_file.clen;
   mp.render.view.width = mp.render.view.height = o.pixels;
   mp.render.view.perspective = o.perspective;
   mp.render.previewing = o.previewing;
@@ -191,11 +213,12 @@ int run_frame(const Options& o) {
   const std::string dir = slash == std::string::npos ? "." : o.out.substr(0, slash == 0 ? 1 : slash);
   if (access(dir.c_str(), W_OK) != 0)
     throw std::runtime_error("--out: the directory " + dir + " does not exist or is not writable");
+  const std::string source = o.nifti.empty() ? o.volume : o.nifti + (o.labels.empty() ? "" : " + " + o.labels);
   std::printf("DIV2A machine: %d^3 %s, p %d, ilv %d (sclen %d), %dx%d pixels, %s view, previewing %s, early termination %s\n",
-              g.clen, o.volume.c_str(), g.p, g.ilv, g.sclen, o.pixels, o.pixels, o.perspective ? "perspective" : "parallel",
+              g.clen, source.c_str(), g.p, g.ilv, g.sclen, o.pixels, o.pixels, o.perspective ? "perspective" : "parallel",
               o.previewing ? "on" : "off", o.early ? "on" : "off");
   const auto t0 = std::chrono::steady_clock::now();
-  const Volume volume = make_volume(o, g.clen);
+  const Volume volume = o.nifti.empty() ? generated_volume(o, g.clen) : std::move(from_file);
   golden::RenderStats gs;
   const Image want = golden::render(volume, mp.render, &gs);
   const auto t1 = std::chrono::steady_clock::now();
@@ -244,7 +267,7 @@ int run_frame(const Options& o) {
                 "  \"busiest_dsp_ms\": %.6f, \"busiest_voxel_processor_ms\": %.6f, \"busiest_link_ms\": %.6f, \"bus_ms\": %.6f,\n"
                 "  \"rays_started\": %llu, \"rays_finished\": %llu, \"background\": %llu, \"messages\": %llu, \"hops\": %llu,\n"
                 "  \"bit_identical_to_golden\": %s, \"each_pixel_once\": %s\n}\n",
-                g.clen, g.p, g.ilv, o.pixels, o.volume.c_str(), frame * 1e3, frame > 0 ? 1.0 / frame : 0.0, bound,
+                g.clen, g.p, g.ilv, o.pixels, source.c_str(), frame * 1e3, frame > 0 ? 1.0 / frame : 0.0, bound,
                 dsp * 1e3, vpt * 1e3, link * 1e3, bus * 1e3, static_cast<unsigned long long>(s.rays_started),
                 static_cast<unsigned long long>(s.rays_finished), static_cast<unsigned long long>(s.background),
                 static_cast<unsigned long long>(s.messages), static_cast<unsigned long long>(s.hops),

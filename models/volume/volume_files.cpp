@@ -1,0 +1,187 @@
+#include "volume/volume_files.hpp"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <map>
+
+namespace div2a {
+
+namespace {
+
+std::vector<unsigned char> read_all(const std::string& path) {
+  gzFile f = gzopen(path.c_str(), "rb");  // also reads uncompressed files as they are
+  if (!f) throw VolumeError(path + ": cannot open");
+  std::vector<unsigned char> data;
+  unsigned char buf[1 << 16];
+  for (;;) {
+    const int n = gzread(f, buf, sizeof buf);
+    if (n < 0) {
+      int err = 0;
+      const std::string what = gzerror(f, &err);
+      gzclose(f);
+      throw VolumeError(path + ": cannot read (" + what + ")");
+    }
+    if (n == 0) break;
+    data.insert(data.end(), buf, buf + n);
+    if (data.size() > (std::size_t{1} << 32)) {
+      gzclose(f);
+      throw VolumeError(path + ": larger than 4 GiB");
+    }
+  }
+  gzclose(f);
+  return data;
+}
+
+template <typename T>
+T get(const std::vector<unsigned char>& d, std::size_t off, bool swap) {
+  T v;
+  unsigned char b[sizeof(T)];
+  std::memcpy(b, &d[off], sizeof(T));
+  if (swap) std::reverse(b, b + sizeof(T));
+  std::memcpy(&v, b, sizeof(T));
+  return v;
+}
+
+double sample(const std::vector<unsigned char>& d, std::size_t off, int datatype, bool swap) {
+  switch (datatype) {
+    case 2: return d[off];
+    case 256: return static_cast<std::int8_t>(d[off]);
+    case 4: return get<std::int16_t>(d, off, swap);
+    case 512: return get<std::uint16_t>(d, off, swap);
+    case 8: return get<std::int32_t>(d, off, swap);
+    case 768: return get<std::uint32_t>(d, off, swap);
+    case 16: return get<float>(d, off, swap);
+    case 64: return get<double>(d, off, swap);
+    default: return 0;
+  }
+}
+
+int bytes_of(int datatype) {
+  switch (datatype) {
+    case 2: case 256: return 1;
+    case 4: case 512: return 2;
+    case 8: case 768: case 16: return 4;
+    case 64: return 8;
+    default: return 0;
+  }
+}
+
+}  // namespace
+
+Samples read_nifti(const std::string& path) {
+  const std::vector<unsigned char> d = read_all(path);
+  if (d.empty()) throw VolumeError(path + ": empty file");
+  if (d.size() < 348) throw VolumeError(path + ": truncated header (" + std::to_string(d.size()) + " of 348 bytes)");
+  bool swap = false;
+  const std::int32_t size = get<std::int32_t>(d, 0, false);
+  if (size != 348) {
+    if (get<std::int32_t>(d, 0, true) != 348) throw VolumeError(path + ": byte 0: sizeof_hdr is not 348: not a NIfTI-1 file");
+    swap = true;  // the other byte order
+  }
+  if (std::memcmp(&d[344], "n+1\0", 4) != 0) {
+    if (std::memcmp(&d[344], "ni1\0", 4) == 0)
+      throw VolumeError(path + ": byte 344: a .hdr/.img pair (magic ni1); only single-file .nii is read");
+    throw VolumeError(path + ": byte 344: wrong magic (expected \"n+1\")");
+  }
+  const int ndim = get<std::int16_t>(d, 40, swap);
+  if (ndim < 3 || ndim > 7) throw VolumeError(path + ": byte 40: dim[0] = " + std::to_string(ndim) + ", must be 3 to 7");
+  Samples s;
+  s.nx = get<std::int16_t>(d, 42, swap);
+  s.ny = get<std::int16_t>(d, 44, swap);
+  s.nz = get<std::int16_t>(d, 46, swap);
+  for (int k = 4; k <= ndim; ++k)
+    if (get<std::int16_t>(d, 40 + 2 * static_cast<std::size_t>(k), swap) > 1)
+      throw VolumeError(path + ": byte " + std::to_string(40 + 2 * k) + ": dim[" + std::to_string(k) +
+                        "] > 1: only one 3-D volume is read");
+  if (s.nx < 1 || s.ny < 1 || s.nz < 1 || s.nx > 512 || s.ny > 512 || s.nz > 512)
+    throw VolumeError(path + ": byte 42: dimensions " + std::to_string(s.nx) + " x " + std::to_string(s.ny) + " x " +
+                      std::to_string(s.nz) + " must each be 1 to 512");
+  const int datatype = get<std::int16_t>(d, 70, swap);
+  const int bytes = bytes_of(datatype);
+  if (bytes == 0)
+    throw VolumeError(path + ": byte 70: datatype " + std::to_string(datatype) +
+                      " is not supported (8/16/32-bit integers, 32/64-bit floats)");
+  const float vox_offset = get<float>(d, 108, swap);
+  float slope = get<float>(d, 112, swap);
+  const float inter = get<float>(d, 116, swap);
+  if (!(vox_offset >= 348) || vox_offset > 1e6) throw VolumeError(path + ": byte 108: vox_offset must be at least 348");
+  if (slope == 0 || !std::isfinite(slope)) slope = 1;  // 0 means "no scaling" in NIfTI-1
+  const std::size_t n = static_cast<std::size_t>(s.nx) * s.ny * s.nz;
+  const std::size_t off = static_cast<std::size_t>(vox_offset);
+  if (d.size() < off + n * static_cast<std::size_t>(bytes))
+    throw VolumeError(path + ": truncated: " + std::to_string(d.size()) + " bytes, the header needs " +
+                      std::to_string(off + n * static_cast<std::size_t>(bytes)));
+  s.values.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    s.values[i] = sample(d, off + i * static_cast<std::size_t>(bytes), datatype, swap) * slope + (std::isfinite(inter) ? inter : 0);
+  return s;
+}
+
+Samples read_raw(const std::string& path, const RawSpec& spec) {
+  if (spec.nx < 1 || spec.ny < 1 || spec.nz < 1 || spec.nx > 512 || spec.ny > 512 || spec.nz > 512)
+    throw VolumeError(path + ": raw dimensions must each be 1 to 512");
+  const std::vector<unsigned char> d = read_all(path);
+  if (d.empty()) throw VolumeError(path + ": empty file");
+  const int bytes = spec.type == RawType::U8 ? 1 : spec.type == RawType::F32 ? 4 : 2;
+  const std::size_t n = static_cast<std::size_t>(spec.nx) * spec.ny * spec.nz;
+  if (d.size() != n * static_cast<std::size_t>(bytes))
+    throw VolumeError(path + ": " + std::to_string(d.size()) + " bytes, but " + std::to_string(spec.nx) + " x " +
+                      std::to_string(spec.ny) + " x " + std::to_string(spec.nz) + " samples of " + std::to_string(bytes) +
+                      " bytes need " + std::to_string(n * static_cast<std::size_t>(bytes)));
+  const bool swap = spec.order == ByteOrder::Big;  // this machine is little-endian
+  const int datatype = spec.type == RawType::U8 ? 2 : spec.type == RawType::U16 ? 512 : spec.type == RawType::I16 ? 4 : 16;
+  Samples s{spec.nx, spec.ny, spec.nz, std::vector<double>(n)};
+  for (std::size_t i = 0; i < n; ++i) s.values[i] = sample(d, i * static_cast<std::size_t>(bytes), datatype, swap);
+  return s;
+}
+
+Volume make_volume(const std::string& source, const Samples& v, const Samples* labels, const std::string& label_source,
+                   bool remap_labels) {
+  if (labels && (labels->nx != v.nx || labels->ny != v.ny || labels->nz != v.nz))
+    throw VolumeError(label_source + ": labels are " + std::to_string(labels->nx) + " x " + std::to_string(labels->ny) +
+                      " x " + std::to_string(labels->nz) + " but " + source + " is " + std::to_string(v.nx) + " x " +
+                      std::to_string(v.ny) + " x " + std::to_string(v.nz));
+  int edge = 32;
+  while (edge < std::max({v.nx, v.ny, v.nz})) edge *= 2;
+  Volume out(edge);
+  double lo = 1e300, hi = -1e300;
+  for (double x : v.values) {
+    if (!std::isfinite(x)) throw VolumeError(source + ": a sample is not a finite number");
+    lo = std::min(lo, x);
+    hi = std::max(hi, x);
+  }
+  std::map<long, int> remap;
+  if (labels) {
+    for (double x : labels->values) {
+      if (x != std::floor(x) || x < 0 || x > 1e9) throw VolumeError(label_source + ": labels must be non-negative integers");
+      if (x > 0) remap.emplace(static_cast<long>(x), 0);
+    }
+    if (remap.size() > 255) throw VolumeError(label_source + ": " + std::to_string(remap.size()) + " labels; at most 255 fit the 8-bit segment numbers");
+    int next = 1;
+    for (auto& kv : remap) {
+      if (!remap_labels && kv.first > 255)
+        throw VolumeError(label_source + ": label " + std::to_string(kv.first) + " is above 255 (use label remapping)");
+      kv.second = remap_labels ? next++ : static_cast<int>(kv.first);
+    }
+  }
+  const int ox = (edge - v.nx) / 2, oy = (edge - v.ny) / 2, oz = (edge - v.nz) / 2;  // centred
+  for (int z = 0; z < v.nz; ++z)
+    for (int y = 0; y < v.ny; ++y)
+      for (int x = 0; x < v.nx; ++x) {
+        const std::size_t i = (static_cast<std::size_t>(z) * v.ny + y) * v.nx + x;
+        const Voxel3 p{x + ox, y + oy, z + oz};
+        const double u = hi > lo ? (v.values[i] - lo) / (hi - lo) : 0.0;
+        out.value[out.index(p)] = static_cast<VoxelValue>(std::lround(u * kValueMax));
+        if (labels) {
+          const long l = static_cast<long>(labels->values[i]);
+          out.segment[out.index(p)] = static_cast<SegmentNumber>(l == 0 ? 0 : remap[l]);
+        }
+      }
+  return out;
+}
+
+}  // namespace div2a

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Scenario: a real MRI brain with an atlas as segment numbers. Debian's mricron-data ships the
+# Colin27 brain (ch2.nii.gz, 181 x 217 x 181) and the AAL atlas (aal.nii.gz, 116 regions) in the
+# same space; the volume is padded into a 256^3 cube and rendered on the paper's machine.
+# Installs mricron-data if missing (this scenario's own set-up; the tests do not need it).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${DIV2A_BUILD_DIR:-$root/build}
+if ! dpkg-query -W -f='${Status}' mricron-data 2>/dev/null | grep -q "install ok installed"; then
+  sudo=""
+  [ "$(id -u)" -ne 0 ] && sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq mricron-data >&2
+fi
+"$root/scripts/build.sh" >&2
+cd "$root"
+t=/usr/share/mricron/templates
+exec "$build/div2a" --nifti "$t/ch2.nii.gz" --labels "$t/aal.nii.gz" --threshold 1200 --out results/mri_brain "$@"

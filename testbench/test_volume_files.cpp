@@ -1,0 +1,162 @@
+// Volume files: NIfTI-1 (plain and gzip) and raw, scaled into 12 bits and padded into a cube,
+// label volumes as segment numbers, and a clear error for every kind of bad file.
+#include <catch2/catch.hpp>
+
+#include <unistd.h>
+#include <zlib.h>
+
+#include <cstring>
+#include <fstream>
+
+#include "volume/volume_files.hpp"
+
+using namespace div2a;
+
+namespace {
+std::string temp_path(const std::string& name) { return "/tmp/div2a_test_" + std::to_string(::getpid()) + "_" + name; }
+
+template <typename T>
+void put(std::vector<unsigned char>& d, std::size_t off, T v, bool big) {
+  unsigned char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));
+  if (big) std::reverse(b, b + sizeof(T));
+  std::memcpy(&d[off], b, sizeof(T));
+}
+
+// A NIfTI-1 single file of nx x ny x nz samples of `datatype` whose value is f(i).
+std::vector<unsigned char> nifti(int nx, int ny, int nz, int datatype, bool big, double (*f)(std::size_t)) {
+  const int bytes = datatype == 2 ? 1 : datatype == 4 ? 2 : 4;
+  const std::size_t n = static_cast<std::size_t>(nx) * ny * nz;
+  std::vector<unsigned char> d(352 + n * static_cast<std::size_t>(bytes), 0);
+  put<std::int32_t>(d, 0, 348, big);
+  put<std::int16_t>(d, 40, 3, big);
+  put<std::int16_t>(d, 42, static_cast<std::int16_t>(nx), big);
+  put<std::int16_t>(d, 44, static_cast<std::int16_t>(ny), big);
+  put<std::int16_t>(d, 46, static_cast<std::int16_t>(nz), big);
+  for (int k = 4; k < 8; ++k) put<std::int16_t>(d, 40 + 2 * static_cast<std::size_t>(k), 1, big);
+  put<std::int16_t>(d, 70, static_cast<std::int16_t>(datatype), big);
+  put<std::int16_t>(d, 72, static_cast<std::int16_t>(8 * bytes), big);
+  put<float>(d, 108, 352.0f, big);
+  put<float>(d, 112, 1.0f, big);
+  std::memcpy(&d[344], "n+1\0", 4);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = f(i);
+    if (datatype == 2) d[352 + i] = static_cast<unsigned char>(v);
+    else if (datatype == 4) put<std::int16_t>(d, 352 + 2 * i, static_cast<std::int16_t>(v), big);
+    else put<float>(d, 352 + 4 * i, static_cast<float>(v), big);
+  }
+  return d;
+}
+void write(const std::string& path, const std::vector<unsigned char>& d, bool gz = false) {
+  if (gz) {
+    gzFile f = gzopen(path.c_str(), "wb");
+    gzwrite(f, d.data(), static_cast<unsigned>(d.size()));
+    gzclose(f);
+  } else {
+    std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(d.data()), static_cast<std::streamsize>(d.size()));
+  }
+}
+std::string error_of(const std::string& path) {
+  try {
+    read_nifti(path);
+  } catch (const VolumeError& e) {
+    return e.what();
+  }
+  return "";
+}
+double ramp(std::size_t i) { return static_cast<double>(i % 200); }
+double labels3(std::size_t i) { return static_cast<double>(i % 3 == 0 ? 0 : i % 3 == 1 ? 17 : 300); }
+}  // namespace
+
+TEST_CASE("NIfTI-1: 8-bit, 16-bit big-endian and float, plain and gzip, scaled into 12 bits", "[volume][nifti]") {
+  for (int datatype : {2, 4, 16})
+    for (bool big : {false, true})
+      for (bool gz : {false, true}) {
+        const std::string path = temp_path("v.nii") + (gz ? ".gz" : "");
+        write(path, nifti(40, 20, 10, datatype, big, ramp), gz);
+        const Samples s = read_nifti(path);
+        INFO("datatype " << datatype << (big ? " big" : " little") << (gz ? " gz" : ""));
+        REQUIRE(s.nx == 40);
+        REQUIRE(s.ny == 20);
+        REQUIRE(s.nz == 10);
+        CHECK(s.values[123] == 123);
+        CHECK(s.values[5000] == 5000 % 200);
+        const Volume v = make_volume(path, s);
+        CHECK(v.clen == 64);  // the smallest power-of-two cube, at least 32
+        // Centred: x offset (64 - 40) / 2 = 12, y 22, z 27. Sample 199 (the maximum) -> 4095.
+        CHECK(v.value_at(Voxel3{12 + 199 % 40, 22 + (199 / 40) % 20, 27}) == 4095);
+        CHECK(v.value_at(Voxel3{12, 22, 27}) == 0);
+        CHECK(v.value_at(Voxel3{0, 0, 0}) == 0);  // padding
+        std::remove(path.c_str());
+      }
+}
+
+TEST_CASE("NIfTI-1: bad files are one clear error each", "[volume][nifti]") {
+  const std::string path = temp_path("bad.nii");
+  std::vector<unsigned char> good = nifti(8, 8, 8, 2, false, ramp);
+  write(path, std::vector<unsigned char>(good.begin(), good.end() - 10));
+  CHECK(error_of(path).rfind(path + ": truncated", 0) == 0);
+  write(path, std::vector<unsigned char>(good.begin(), good.begin() + 100));
+  CHECK(error_of(path) == path + ": truncated header (100 of 348 bytes)");
+  write(path, {});
+  CHECK(error_of(path) == path + ": empty file");
+  std::vector<unsigned char> d = good;
+  std::memcpy(&d[344], "xyz\0", 4);
+  write(path, d);
+  CHECK(error_of(path) == path + ": byte 344: wrong magic (expected \"n+1\")");
+  std::memcpy(&d[344], "ni1\0", 4);
+  write(path, d);
+  CHECK(error_of(path).find("a .hdr/.img pair") != std::string::npos);
+  d = good;
+  put<std::int32_t>(d, 0, 1234, false);
+  write(path, d);
+  CHECK(error_of(path) == path + ": byte 0: sizeof_hdr is not 348: not a NIfTI-1 file");
+  d = good;
+  put<std::int16_t>(d, 70, 128, false);  // RGB
+  write(path, d);
+  CHECK(error_of(path).rfind(path + ": byte 70: datatype 128 is not supported", 0) == 0);
+  d = good;
+  put<std::int16_t>(d, 40, 4, false);  // four dimensions, and a second volume in time
+  put<std::int16_t>(d, 48, 2, false);
+  write(path, d);
+  CHECK(error_of(path).find("dim[4] > 1") != std::string::npos);
+  d = good;
+  put<std::int16_t>(d, 42, 0, false);
+  write(path, d);
+  CHECK(error_of(path).find("must each be 1 to 512") != std::string::npos);
+  CHECK(error_of(temp_path("missing.nii")) == temp_path("missing.nii") + ": cannot open");
+  std::remove(path.c_str());
+}
+
+TEST_CASE("labels as segment numbers: same space, at most 255, remapping", "[volume][nifti]") {
+  const std::string vp = temp_path("v.nii"), lp = temp_path("l.nii");
+  write(vp, nifti(10, 10, 10, 2, false, ramp));
+  write(lp, nifti(10, 10, 10, 4, false, labels3));
+  const Samples v = read_nifti(vp), l = read_nifti(lp);
+  CHECK_THROWS_WITH(make_volume(vp, v, &l, lp), lp + ": label 300 is above 255 (use label remapping)");
+  const Volume r = make_volume(vp, v, &l, lp, true);
+  const int o = (32 - 10) / 2;
+  CHECK(r.segment_at(Voxel3{o + 0, o, o}) == 0);  // label 0 stays 0
+  CHECK(r.segment_at(Voxel3{o + 1, o, o}) == 1);  // 17 -> 1
+  CHECK(r.segment_at(Voxel3{o + 2, o, o}) == 2);  // 300 -> 2
+  write(lp, nifti(10, 10, 9, 2, false, ramp));
+  const Samples wrong = read_nifti(lp);
+  CHECK_THROWS_WITH(make_volume(vp, v, &wrong, lp), Catch::StartsWith(lp + ": labels are 10 x 10 x 9 but"));
+  std::remove(vp.c_str());
+  std::remove(lp.c_str());
+}
+
+TEST_CASE("raw volumes: dimensions, type and byte order given", "[volume][raw]") {
+  const std::string path = temp_path("v.raw");
+  std::vector<unsigned char> d(2 * 6 * 5 * 4);
+  for (std::size_t i = 0; i < d.size() / 2; ++i) put<std::uint16_t>(d, 2 * i, static_cast<std::uint16_t>(i * 100), true);
+  write(path, d);
+  RawSpec spec{6, 5, 4, RawType::U16, ByteOrder::Big};
+  const Samples s = read_raw(path, spec);
+  CHECK(s.values[7] == 700);
+  spec.nz = 5;
+  CHECK_THROWS_WITH(read_raw(path, spec), path + ": 240 bytes, but 6 x 5 x 5 samples of 2 bytes need 300");
+  write(path, {});
+  CHECK_THROWS_WITH(read_raw(path, spec), path + ": empty file");
+  std::remove(path.c_str());
+}
