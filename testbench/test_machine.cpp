@@ -37,6 +37,7 @@ void check_frame(const Volume& vol, const FrameCase& c) {
   CHECK(s.background == gs.background);
   CHECK(s.rays_started + s.background == s.pixels);
   CHECK(s.pixels_written_twice == 0);
+  CHECK(s.messages_received == s.messages);  // no ray message lost or duplicated
   REQUIRE(got.rgba.size() == want.rgba.size());
   std::size_t differ = 0;
   for (std::size_t i = 0; i < want.rgba.size(); ++i) differ += got.rgba[i] != want.rgba[i];
@@ -56,4 +57,25 @@ TEST_CASE("machine frame equals the golden frame with interleaving, views and sp
   check_frame(head, {64, 4, 2, 32, true, false, false});
   check_frame(head, {64, 8, 1, 32, false, false, true});
   check_frame(make_sphere_volume(32), {32, 2, 1, 24, true, true, false});
+}
+
+TEST_CASE("tiny link buffers hold senders back without changing the frame", "[machine]") {
+  const Volume head = make_head_phantom(64);
+  machine::MachineParams mp;
+  mp.memory.clen = 64;
+  mp.memory.p = 8;
+  mp.render.view.width = mp.render.view.height = 32;
+  mp.render.lut = render::default_lut();
+  mp.link.buffer_messages = 1;
+  mp.link.bytes_per_second = 2e6;  // a slow ring, so that buffers fill
+  const Image want = golden::render(head, mp.render);
+  vptest::fresh_simcontext();
+  machine::Div2aMachine m("div2a", mp, head);
+  const Image got = m.render_frame();
+  std::uint64_t stalls = 0;
+  for (int i = 0; i < 8; ++i) stalls += m.link(i).direction(0).stalls + m.link(i).direction(1).stalls;
+  CHECK(stalls > 0);
+  CHECK(m.stats().rays_finished == m.stats().rays_started);
+  CHECK(m.stats().messages_received == m.stats().messages);
+  CHECK(got.rgba == want.rgba);
 }

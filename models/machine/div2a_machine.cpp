@@ -51,11 +51,19 @@ void Div2aMachine::route(int from, RayMessage m) {
   const int dir = d > 0 ? 0 : 1;
   const int next = dir == 0 ? (from + 1) % p : (from + p - 1) % p;
   const int link = dir == 0 ? from : next;  // link i joins P_i and P_(i+1)
+  RingLink& l = links_[static_cast<std::size_t>(link)];
+  l.acquire(dir);  // room at the next I/O processor (may wait)
   const sc_core::sc_time now = sc_core::sc_time_stamp();
-  const sc_core::sc_time arrival = links_[static_cast<std::size_t>(link)].send(dir, kRayMessageBytes, now);
+  const sc_core::sc_time arrival = l.send(dir, kRayMessageBytes, now);
   ++m.hops;
   ++stats_.hops;
+  m.arrived_on_link = link;
+  m.arrived_direction = dir;
   ips_[static_cast<std::size_t>(next)]->arrive(m, arrival - now);
+}
+
+void Div2aMachine::release_link(const RayMessage& m) {
+  if (m.arrived_on_link >= 0) links_[static_cast<std::size_t>(m.arrived_on_link)].release(m.arrived_direction);
 }
 
 void Div2aMachine::final_value(int, const RayMessage& m) {
@@ -85,7 +93,11 @@ Image Div2aMachine::render_frame() {
     stats_.vp_hold_cycles.push_back(ips_[i]->voxel_processor.hold_cycles() - hold0[i]);
   }
   stats_.messages = 0;
-  for (const auto& ip : ips_) stats_.messages += ip->stats().messages_sent;
+  stats_.messages_received = 0;
+  for (const auto& ip : ips_) {
+    stats_.messages += ip->stats().messages_sent;
+    stats_.messages_received += ip->stats().messages_received;
+  }
   return frame_;
 }
 

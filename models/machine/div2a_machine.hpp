@@ -18,7 +18,7 @@ namespace div2a::machine {
 
 struct FrameStats {
   std::uint64_t pixels = 0, rays_started = 0, rays_finished = 0, background = 0;
-  std::uint64_t messages = 0, hops = 0, pixels_written_twice = 0;
+  std::uint64_t messages = 0, messages_received = 0, hops = 0, pixels_written_twice = 0;
   sc_core::sc_time frame_time = sc_core::SC_ZERO_TIME;  // last final value in the frame buffer
   std::uint64_t load_cycles = 0;                        // store cycles of each voxel processor
   std::vector<std::uint64_t> vp_busy_cycles;            // per processor: cycles stage 1 was busy in the frame
@@ -40,6 +40,7 @@ class Div2aMachine : public sc_core::sc_module {
   // Used by the image processors.
   void route(int from, RayMessage m);                 // hand a message to the ring at `from`
   void final_value(int from, const RayMessage& m);   // over the central bus to the frame buffer
+  void release_link(const RayMessage& m);            // the message left the receiver's buffer
   void ray_started() { ++stats_.rays_started; }
   void count_background() { ++stats_.background; }
 

@@ -201,12 +201,16 @@ void ImageProcessor::iop_main() {
     while (!pending_.empty() && pending_.begin()->first <= now) {
       RayMessage m = pending_.begin()->second;
       pending_.erase(pending_.begin());
-      if (m.destination == index_) {  // for this processor's ray tracing processor
+      if (m.destination == index_) {  // for this processor's ray tracing processor (its memory)
+        ++stats_.messages_received;
+        machine_.release_link(m);
         inbox_.push_back(m);
         inbox_event_.notify(sc_core::SC_ZERO_TIME);
-      } else {  // store and forward, further along the same direction
+      } else {  // store and forward, further along the same direction, once there is room
         ++stats_.messages_forwarded;
-        machine_.route(index_, m);
+        RayMessage out = m;
+        machine_.route(index_, out);
+        machine_.release_link(m);
       }
     }
   }

@@ -38,6 +38,7 @@ class ImageProcessor : public sc_core::sc_module {
 
   struct Stats {
     std::uint64_t rays_started = 0, segments = 0, records = 0, messages_sent = 0, messages_forwarded = 0;
+    std::uint64_t messages_received = 0;
     std::uint64_t finals = 0, searches = 0, traces = 0;
     sc_core::sc_time dsp_busy = sc_core::SC_ZERO_TIME;
   };

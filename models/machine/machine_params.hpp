@@ -23,6 +23,7 @@ struct DspCostModel {
 struct LinkParams {
   double bytes_per_second = 20e6;
   double latency_ns = 100.0;
+  int buffer_messages = 16;  // ray messages the receiving I/O processor can hold per direction
 };
 
 // The central bus: shared by all image processors, first come first served.
@@ -50,6 +51,8 @@ struct RayMessage {
   render::RayState state;
   int destination = 0;
   std::uint32_t hops = 0;
+  int arrived_on_link = -1;  // bookkeeping of the model (not sent): whose buffer it occupies
+  int arrived_direction = 0;
 };
 constexpr int kRayMessageBytes = 48;
 constexpr int kFinalValueBytes = 20;  // pixel address and RGBA to the frame buffer unit

@@ -14,7 +14,26 @@ namespace div2a::machine {
 
 class RingLink {
  public:
-  explicit RingLink(const LinkParams& p) : params_(p) {}
+  explicit RingLink(const LinkParams& p) : params_(p) {
+    for (auto& d : dir_) d.credits = p.buffer_messages;
+  }
+  RingLink(const RingLink& o) : params_(o.params_), dir_(o.dir_) {}
+  // Back-pressure: a message may start only when the receiving I/O processor has room for it.
+  // The caller (an SC_THREAD) waits for a credit; the receiver returns it when it takes the
+  // message out of its buffer.
+  void acquire(int direction) {
+    Direction& d = dir_[static_cast<std::size_t>(direction)];
+    while (d.credits == 0) {
+      ++d.stalls;
+      sc_core::wait(d.credit_returned);
+    }
+    --d.credits;
+  }
+  void release(int direction) {
+    Direction& d = dir_[static_cast<std::size_t>(direction)];
+    ++d.credits;
+    d.credit_returned.notify(sc_core::SC_ZERO_TIME);
+  }
   // A message of `bytes` offered at `now` in direction 0 (towards higher numbers) or 1: returns
   // when it has arrived at the far end.
   sc_core::sc_time send(int direction, int bytes, const sc_core::sc_time& now) {
@@ -32,6 +51,22 @@ class RingLink {
     sc_core::sc_time busy_time = sc_core::SC_ZERO_TIME;
     sc_core::sc_time queued_time = sc_core::SC_ZERO_TIME;
     std::uint64_t messages = 0;
+    std::uint64_t stalls = 0;  // times a sender waited for buffer room
+    int credits = 0;
+    sc_core::sc_event credit_returned;
+    Direction() = default;
+    Direction(const Direction& o)
+        : busy_until(o.busy_until), busy_time(o.busy_time), queued_time(o.queued_time), messages(o.messages),
+          stalls(o.stalls), credits(o.credits) {}
+    Direction& operator=(const Direction& o) {
+      busy_until = o.busy_until;
+      busy_time = o.busy_time;
+      queued_time = o.queued_time;
+      messages = o.messages;
+      stalls = o.stalls;
+      credits = o.credits;
+      return *this;
+    }
   };
   const Direction& direction(int d) const { return dir_[static_cast<std::size_t>(d)]; }
 
