@@ -103,3 +103,30 @@ TEST_CASE("pin report: each chip's signal pins from its ports", "[vp][pins]") {
   // the ports go to all three and the chips talk to each other.
   CHECK(all > 472);
 }
+
+TEST_CASE("loading by store_volume equals running every store through the stages", "[vp][load]") {
+  const Volume vol = make_random_volume(32, 5);
+  const auto program_after = [](const vp::VoxelProcessor& m) { return vptest::random_program(m.geometry(), 9, 3000); };
+  vptest::fresh_simcontext();
+  vp::VoxelProcessor a("a", params(32, 2, 1, 1));
+  a.set_lockstep_check(true);
+  const auto ra = vptest::drive(a, vptest::load_program(vol));
+  vptest::fresh_simcontext();
+  vp::VoxelProcessor b("b", params(32, 2, 1, 1));
+  b.set_lockstep_check(true);
+  const std::uint64_t cycles = b.store_volume(vol);
+  CHECK(cycles == 32u * 32u * 32u);
+  CHECK(ra.cycles == cycles + (vp::kStageFifoWrite - vp::kStageIssue));  // the stepped load also drains
+  for (int bank = 0; bank < kBankCount; ++bank)
+    for (std::uint32_t addr = 0; addr < a.geometry().bank_depth; ++addr) {
+      REQUIRE(a.bank(bank).peek_value(addr) == b.bank(bank).peek_value(addr));
+      REQUIRE(a.bank(bank).peek_segment(addr) == b.bank(bank).peek_segment(addr));
+    }
+  // The same program afterwards: the same records and cycles, the controllers still in step.
+  const auto pa = vptest::drive(a, program_after(a));
+  const auto pb = vptest::drive(b, program_after(b));
+  CHECK(pa.records == pb.records);
+  CHECK(pa.cycles == pb.cycles);
+  CHECK_FALSE(a.lockstep_mismatch());
+  CHECK_FALSE(b.lockstep_mismatch());
+}

@@ -2,7 +2,6 @@
 
 #include <string>
 
-#include "voxel_processor/driver.hpp"
 
 namespace div2a::machine {
 
@@ -29,19 +28,7 @@ Div2aMachine::Div2aMachine(sc_core::sc_module_name name, const MachineParams& pa
   links_.assign(static_cast<std::size_t>(geometry_.p), RingLink(params.link));
   // Loading (2.3): the central processor broadcasts the volume on the bus and every voxel
   // processor stores what it needs, one store instruction per voxel, before the frame.
-  std::vector<Instruction> load;
-  load.reserve(volume.value.size());
-  for (int z = 0; z < volume.clen; ++z)
-    for (int y = 0; y < volume.clen; ++y)
-      for (int x = 0; x < volume.clen; ++x) {
-        Instruction st;
-        st.op = Opcode::StoreBoth;
-        st.voxel = Voxel3{x, y, z};
-        st.value = volume.value_at(st.voxel);
-        st.segment = volume.segment_at(st.voxel);
-        load.push_back(st);
-      }
-  for (auto& ip : ips_) stats_.load_cycles = vp::drive(ip->voxel_processor, load).cycles;
+  for (auto& ip : ips_) stats_.load_cycles = ip->voxel_processor.store_volume(volume);
   stats_.pixels = written_.size();
 }
 

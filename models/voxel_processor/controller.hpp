@@ -38,6 +38,11 @@ class Controller {
   IssueDecision step(bool head_valid, Opcode head, bool sync_stop);
   const ControllerState& state() const { return state_; }
   ControlVector continuation() const { return continuation_; }
+  // n single-cycle instructions taken back to back while idle (a bulk load of stores).
+  void skip_issues(std::uint32_t n) {
+    state_.issued += n;
+    state_.tag ^= static_cast<std::uint8_t>(n & 1u);
+  }
   ControllerState& state_for_fault_injection() { return state_; }
   bool ray_active() const;
 

@@ -205,6 +205,60 @@ bool VoxelProcessor::idle() const {
          (!ever_issued_ || t_ >= last_access_t_ + kStageFifoWrite);
 }
 
+std::uint64_t VoxelProcessor::store_volume(const Volume& volume) {
+  if (!idle() || trace_) {  // not idle, or a waveform wants every cycle: the stages do it
+    std::vector<Instruction> stores;
+    stores.reserve(volume.value.size());
+    for (int z = 0; z < volume.clen; ++z)
+      for (int y = 0; y < volume.clen; ++y)
+        for (int x = 0; x < volume.clen; ++x) {
+          Instruction st;
+          st.op = Opcode::StoreBoth;
+          st.voxel = Voxel3{x, y, z};
+          st.value = volume.value_at(st.voxel);
+          st.segment = volume.segment_at(st.voxel);
+          stores.push_back(st);
+        }
+    const std::uint64_t c0 = cycle_;
+    std::size_t next = 0;
+    while (next < stores.size()) {
+      while (next < stores.size() && push(stores[next])) ++next;
+      step();
+    }
+    return cycle_ - c0;
+  }
+  std::uint64_t n = 0;
+  VoxelValue rv;
+  SegmentNumber rs;
+  for (int z = 0; z < volume.clen; ++z)
+    for (int y = 0; y < volume.clen; ++y)
+      for (int x = 0; x < volume.clen; ++x, ++n) {
+        int bank;
+        std::uint32_t address;
+        const Voxel3 v{x, y, z};
+        if (ag_.store_address({x, y, z}, bank, address))
+          banks_[static_cast<std::size_t>(bank)]->access(address, true, true, true,
+                                                         static_cast<VoxelValue>(volume.value_at(v) & kValueMax),
+                                                         volume.segment_at(v), rv, rs);
+      }
+  // n instructions entered stage 1 back to back; their later stages do nothing for a store.
+  ag_.controller().skip_issues(static_cast<std::uint32_t>(n));
+  vi_.controller().skip_issues(static_cast<std::uint32_t>(n));
+  si_.controller().skip_issues(static_cast<std::uint32_t>(n));
+  ag_.clear_slots();
+  vi_.clear_slots();
+  si_.clear_slots();
+  r3_.d() = MemoryCommand{};
+  r3_.clock();
+  r3_.d() = MemoryCommand{};
+  cycle_ += n;
+  t_ += n;
+  busy_cycles_ += n;
+  last_access_t_ = t_ - 1;
+  ever_issued_ = true;
+  return n;
+}
+
 void VoxelProcessor::inject_controller_upset(int chip, std::uint64_t at, int bit) { upset_ = Upset{chip, at, bit}; }
 
 void VoxelProcessor::step() {

@@ -19,6 +19,7 @@
 
 #include "common/config.hpp"
 #include "common/formats.hpp"
+#include "common/volume.hpp"
 #include "output/vcd_writer.hpp"
 #include "timing/memory_path.hpp"
 #include "voxel_processor/address_generator/address_generator.hpp"
@@ -72,6 +73,13 @@ class VoxelProcessor : public sc_core::sc_module {
   // Makes the current cycle correspond to the current simulated time (after work done through
   // the direct interface, such as loading, before the ports are used).
   void align_clock_to_now();
+
+  // Loading: a store-both instruction for every voxel of the volume, back to back (the DSP
+  // showing its voxel processor the whole volume, 3.8). Each takes one cycle and only stages 2-4
+  // act on a store (map, select, write), so on an idle pipeline the model does exactly that work
+  // per store and advances the clock by one cycle each; the result is the same as running the
+  // stores through the stages (tested). Returns the cycles taken; the pipeline must be idle.
+  std::uint64_t store_volume(const Volume& volume);
 
   // ---- The cycle loop ----
   void step();

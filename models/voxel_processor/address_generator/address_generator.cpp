@@ -294,3 +294,18 @@ void AddressGenerator::stage3(std::uint64_t t, MemoryCommand& cmd) {
 }
 
 }  // namespace div2a::vp
+
+namespace div2a::vp {
+
+bool AddressGenerator::store_address(const std::array<std::int32_t, 3>& v, int& bank, std::uint32_t& address) const {
+  if (v[0] < 0 || v[1] < 0 || v[2] < 0 || v[0] >= geometry_.clen || v[1] >= geometry_.clen || v[2] >= geometry_.clen)
+    return false;
+  const AxisClass &x = classify(v[0]), &y = classify(v[1]), &z = classify(v[2]);
+  const int r = region_of(x, y, z);
+  if (r < 0) return false;
+  bank = (v[2] & 1) << 2 | (v[1] & 1) << 1 | (v[0] & 1);
+  address = address_of(x, y, z, r);
+  return true;
+}
+
+}  // namespace div2a::vp

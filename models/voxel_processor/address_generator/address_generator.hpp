@@ -51,6 +51,14 @@ class AddressGenerator : public sc_core::sc_module {
   const Controller& controller() const { return controller_; }
   const Geometry& geometry() const { return geometry_; }
 
+  // Stages 2-3 of a store, on their own: the bank and address a store of voxel v writes, or
+  // false for a no-op (not kept here, or outside the cube). The same mapping as the pipeline's.
+  bool store_address(const std::array<std::int32_t, 3>& v, int& bank, std::uint32_t& address) const;
+  void clear_slots() {
+    for (Slot& s : slots_) s.cv = ControlVector{};
+    segment_ended_ = gradient_error_acc_ = stop_in_ = false;
+  }
+
   // Explicit pins, for the pin report (their widths are in chip_wires.hpp).
   // The control vector the access in `stage` carries during pipeline cycle t (for waveforms).
   ControlVector stage_cv(std::uint64_t t, int stage) const {

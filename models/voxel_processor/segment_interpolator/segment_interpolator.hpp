@@ -49,6 +49,9 @@ class SegmentInterpolator : public sc_core::sc_module {
   const SiRecord& result_head() const { return results_.front(); }
   void flush_result() { results_.pop(); }
 
+  void clear_slots() {
+    for (Slot& s : slots_) s.cv = ControlVector{};
+  }
   Controller& controller() { return controller_; }
   const Controller& controller() const { return controller_; }
   const std::array<LutEntry, kSegmentCount>& lut() const { return lut_; }

@@ -68,6 +68,9 @@ class VoxelInterpolator : public sc_core::sc_module {
   const ViRecord& result_head() const { return results_.front(); }
   void flush_result() { results_.pop(); }
 
+  void clear_slots() {
+    for (Slot& s : slots_) s.cv = ControlVector{};
+  }
   Controller& controller() { return controller_; }
   const Controller& controller() const { return controller_; }
   VoxelValue threshold() const { return threshold_; }
