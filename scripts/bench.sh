@@ -7,3 +7,4 @@ build=${DIV2A_BUILD_DIR:-$root/build}
 mkdir -p "$root/results/perf"
 "$build/bench_golden_throughput" "$root/results/perf/golden_throughput.csv"
 "$build/bench_vp_throughput" "$root/results/perf/vp_throughput.csv" 2> >(grep -v -E 'SystemC 2|Copyright|RESERVED|^$' >&2)
+"$build/bench_frame" "$root/results/perf/frame.csv"

@@ -79,3 +79,28 @@ TEST_CASE("tiny link buffers hold senders back without changing the frame", "[ma
   CHECK(m.stats().messages_received == m.stats().messages);
   CHECK(got.rgba == want.rgba);
 }
+
+TEST_CASE("skipping the voxel processors' idle cycles changes neither the frame nor its timing", "[machine]") {
+  const Volume head = make_head_phantom(64);
+  machine::MachineParams mp;
+  mp.memory.clen = 64;
+  mp.memory.p = 4;
+  mp.render.view.width = mp.render.view.height = 24;
+  mp.render.lut = render::default_lut();
+  std::vector<Image> images;
+  std::vector<double> frame_ms, dsp_ms;
+  std::vector<std::vector<std::uint64_t>> vp_busy;
+  for (bool skip : {false, true}) {
+    vptest::fresh_simcontext();
+    machine::Div2aMachine m("div2a", mp, head);
+    m.set_idle_skip(skip);
+    images.push_back(m.render_frame());
+    frame_ms.push_back(m.stats().frame_time.to_seconds() * 1e3);
+    dsp_ms.push_back(m.image_processor(0).stats().dsp_busy.to_seconds() * 1e3);
+    vp_busy.push_back(m.stats().vp_busy_cycles);
+  }
+  CHECK(images[0].rgba == images[1].rgba);
+  CHECK(frame_ms[0] == frame_ms[1]);
+  CHECK(dsp_ms[0] == dsp_ms[1]);
+  CHECK(vp_busy[0] == vp_busy[1]);
+}

@@ -230,7 +230,7 @@ int run_frame(const Options& o) {
   std::size_t differ = 0;
   for (std::size_t i = 0; i < want.rgba.size(); ++i) differ += got.rgba[i] != want.rgba[i];
   const bool conserved = s.rays_finished == s.rays_started && s.rays_started + s.background == s.pixels &&
-                         s.pixels_written_twice == 0;
+                         s.pixels_written_twice == 0 && s.messages_received == s.messages;
   // What bounds the frame: the busiest DSP, voxel processor, link direction, or the bus.
   double dsp = 0, vpt = 0, link = 0;
   for (int i = 0; i < g.p; ++i) {
@@ -253,6 +253,9 @@ int run_frame(const Options& o) {
               static_cast<unsigned long long>(s.background), static_cast<unsigned long long>(s.messages),
               static_cast<unsigned long long>(s.hops), static_cast<unsigned long long>(gs.points_previewed),
               static_cast<unsigned long long>(gs.points_shaded));
+  std::printf("  loading (before the frame): %.1f ms, the volume's broadcast on the bus %.1f ms, the stores %.1f ms\n",
+              s.load_time.to_seconds() * 1e3, s.broadcast_time.to_seconds() * 1e3,
+              s.load_cycles * mp.vp_clock_period_ns * 1e-6);
   std::printf("  image: %s the golden renderer (%zu values differ); every pixel once: %s\n",
               differ == 0 ? "bit-identical to" : "DIFFERENT from", differ, conserved ? "yes" : "NO");
   std::printf("  wall time: golden %.2f s, machine load %.2f s, machine frame %.2f s\n",
@@ -266,11 +269,13 @@ int run_frame(const Options& o) {
                 "  \"frame_ms\": %.6f, \"frames_per_second\": %.4f, \"bound_by\": \"%s\",\n"
                 "  \"busiest_dsp_ms\": %.6f, \"busiest_voxel_processor_ms\": %.6f, \"busiest_link_ms\": %.6f, \"bus_ms\": %.6f,\n"
                 "  \"rays_started\": %llu, \"rays_finished\": %llu, \"background\": %llu, \"messages\": %llu, \"hops\": %llu,\n"
+                "  \"load_ms\": %.6f, \"broadcast_ms\": %.6f,\n"
                 "  \"bit_identical_to_golden\": %s, \"each_pixel_once\": %s\n}\n",
                 g.clen, g.p, g.ilv, o.pixels, source.c_str(), frame * 1e3, frame > 0 ? 1.0 / frame : 0.0, bound,
                 dsp * 1e3, vpt * 1e3, link * 1e3, bus * 1e3, static_cast<unsigned long long>(s.rays_started),
                 static_cast<unsigned long long>(s.rays_finished), static_cast<unsigned long long>(s.background),
                 static_cast<unsigned long long>(s.messages), static_cast<unsigned long long>(s.hops),
+                s.load_time.to_seconds() * 1e3, s.broadcast_time.to_seconds() * 1e3,
                 differ == 0 ? "true" : "false", conserved ? "true" : "false");
   write_text_file(o.out + "_stats.json", json);
   std::printf("  wrote %s.exr, %s.png, %s_stats.json\n", o.out.c_str(), o.out.c_str(), o.out.c_str());

@@ -29,6 +29,14 @@ Div2aMachine::Div2aMachine(sc_core::sc_module_name name, const MachineParams& pa
   // Loading (2.3): the central processor broadcasts the volume on the bus and every voxel
   // processor stores what it needs, one store instruction per voxel, before the frame.
   for (auto& ip : ips_) stats_.load_cycles = ip->voxel_processor.store_volume(volume);
+  // The broadcast: one voxel (12-bit value and 8-bit segment, in scan order) per bus word beat of
+  // 4 bytes; the voxel processors store at one voxel per cycle meanwhile, so the slower sets the
+  // loading time (docs/machine.md).
+  const double words = static_cast<double>(volume.value.size()) * ((kValueBits + kSegmentBits + 31) / 32) * 4.0 /
+                       params.bus.width_bytes;
+  stats_.broadcast_time = sc_core::sc_time(words / params.bus.clock_mhz, sc_core::SC_US);
+  const sc_core::sc_time stores(static_cast<double>(stats_.load_cycles) * params.vp_clock_period_ns, sc_core::SC_NS);
+  stats_.load_time = stats_.broadcast_time > stores ? stats_.broadcast_time : stores;
   stats_.pixels = written_.size();
 }
 

@@ -21,6 +21,8 @@ struct FrameStats {
   std::uint64_t messages = 0, messages_received = 0, hops = 0, pixels_written_twice = 0;
   sc_core::sc_time frame_time = sc_core::SC_ZERO_TIME;  // last final value in the frame buffer
   std::uint64_t load_cycles = 0;                        // store cycles of each voxel processor
+  sc_core::sc_time broadcast_time = sc_core::SC_ZERO_TIME;  // the volume on the central bus
+  sc_core::sc_time load_time = sc_core::SC_ZERO_TIME;       // the slower of the bus and the stores
   std::vector<std::uint64_t> vp_busy_cycles;            // per processor: cycles stage 1 was busy in the frame
   std::vector<std::uint64_t> vp_hold_cycles;            // per processor: cycles held by a full result FIFO
 };
@@ -36,6 +38,10 @@ class Div2aMachine : public sc_core::sc_module {
   const RingLink& link(int i) const { return links_[static_cast<std::size_t>(i)]; }
   const CentralBus& bus() const { return bus_; }
   const Geometry& geometry() const { return geometry_; }
+  // For the equivalence test of the voxel processors' idle skipping.
+  void set_idle_skip(bool on) {
+    for (auto& ip : ips_) ip->voxel_processor.set_idle_skip(on);
+  }
 
   // Used by the image processors.
   void route(int from, RayMessage m);                 // hand a message to the ring at `from`

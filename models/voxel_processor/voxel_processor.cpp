@@ -360,7 +360,27 @@ void VoxelProcessor::catch_up(const sc_core::sc_time& now) {
   const double period = params_.clock_period_ns;
   const std::int64_t target =
       cycle_origin_ + static_cast<std::int64_t>(std::floor(now.to_seconds() * 1e9 / period + 1e-9));
-  while (static_cast<std::int64_t>(cycle_) < target) step();
+  while (static_cast<std::int64_t>(cycle_) < target) {
+    const std::uint64_t gap = static_cast<std::uint64_t>(target) - cycle_;
+    if (idle_skip_ && gap > kSlotRing && !trace_ && !upset_ && idle()) {
+      skip_idle_cycles(gap);
+      break;
+    }
+    step();
+  }
+}
+
+void VoxelProcessor::skip_idle_cycles(std::uint64_t n) {
+  // Nothing waits and nothing is in flight: n cycles would only shift empty stage registers.
+  // After more than a ring's worth of them every slot is empty, which is what clearing gives.
+  ag_.clear_slots();
+  vi_.clear_slots();
+  si_.clear_slots();
+  r3_.d() = MemoryCommand{};
+  r3_.clock();
+  r3_.d() = MemoryCommand{};
+  cycle_ += n;
+  t_ += n;
 }
 
 void VoxelProcessor::align_clock_to_now() {

@@ -95,6 +95,9 @@ class VoxelProcessor : public sc_core::sc_module {
   // ---- Observation, checking, faults ----
   void set_issue_log(std::vector<IssueEvent>* log) { issue_log_ = log; }
   void set_lockstep_check(bool on) { lockstep_check_ = on; }
+  // Idle stretches between port accesses are skipped in one step (on by default; the results and
+  // cycles are the same, which a test checks with it off).
+  void set_idle_skip(bool on) { idle_skip_ = on; }
   const std::optional<LockstepMismatch>& lockstep_mismatch() const { return mismatch_; }
   // Flips bit `bit` of the controller state of chip 0 (AG), 1 (VI) or 2 (SI) before cycle `at`.
   void inject_controller_upset(int chip, std::uint64_t at, int bit);
@@ -120,6 +123,7 @@ class VoxelProcessor : public sc_core::sc_module {
  private:
   void b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
   void catch_up(const sc_core::sc_time& now);
+  void skip_idle_cycles(std::uint64_t n);
   void check_lockstep(const IssueDecision& a, const IssueDecision& v, const IssueDecision& s);
   struct TraceState;
   void trace_cycle(bool hold, bool sync_stop, bool vi_stop, const std::array<std::uint8_t, 3>& carries);
@@ -143,6 +147,7 @@ class VoxelProcessor : public sc_core::sc_module {
   bool ever_issued_ = false;
   std::vector<IssueEvent>* issue_log_ = nullptr;
   bool lockstep_check_ = false;
+  bool idle_skip_ = true;
   std::optional<LockstepMismatch> mismatch_;
   struct Upset {
     int chip;
