@@ -39,21 +39,7 @@ inline vp::VoxelProcessorParams params(int clen, int p, int ilv, int processor =
   return q;
 }
 
-inline std::vector<Instruction> load_program(const Volume& v) {
-  std::vector<Instruction> p;
-  p.reserve(v.value.size());
-  for (int z = 0; z < v.clen; ++z)
-    for (int y = 0; y < v.clen; ++y)
-      for (int x = 0; x < v.clen; ++x) {
-        Instruction in;
-        in.op = Opcode::StoreBoth;
-        in.voxel = Voxel3{x, y, z};
-        in.value = v.value_at(in.voxel);
-        in.segment = v.segment_at(in.voxel);
-        p.push_back(in);
-      }
-  return p;
-}
+inline std::vector<Instruction> load_program(const Volume& v) { return store_program(v); }
 
 // Random points: mostly near the border of a random subcube (within 3 voxels of its faces, where
 // the replicated shell and the definite mapping are exercised), some anywhere, some outside.

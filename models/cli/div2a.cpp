@@ -318,18 +318,7 @@ int sc_main(int argc, char** argv) {
 
     // The instruction stream, decided by the golden reference as the DSP would decide it.
     const auto t0 = std::chrono::steady_clock::now();
-    std::vector<Instruction> load;
-    load.reserve(volume.value.size());
-    for (int z = 0; z < g.clen; ++z)
-      for (int y = 0; y < g.clen; ++y)
-        for (int x = 0; x < g.clen; ++x) {
-          Instruction st;
-          st.op = Opcode::StoreBoth;
-          st.voxel = Voxel3{x, y, z};
-          st.value = volume.value_at(st.voxel);
-          st.segment = volume.segment_at(st.voxel);
-          load.push_back(st);
-        }
+    const std::vector<Instruction> load = store_program(volume);
     const std::uint64_t kept = vp.load(volume);
     std::printf("  load: %zu voxels presented, %llu stored (%.1f%% of the volume), %zu store cycles\n", load.size(),
                 static_cast<unsigned long long>(kept), 100.0 * kept / load.size(), load.size());

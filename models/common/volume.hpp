@@ -32,4 +32,22 @@ struct Volume {
   SegmentNumber segment_at(const Voxel3& v) const { return inside(v) ? segment[index(v)] : 0; }
 };
 
+// The instruction stream that shows a voxel processor the whole volume: a store-both per voxel,
+// x fastest (paper 3.8: every voxel processor is presented the whole volume).
+inline std::vector<Instruction> store_program(const Volume& v) {
+  std::vector<Instruction> p;
+  p.reserve(v.value.size());
+  for (int z = 0; z < v.clen; ++z)
+    for (int y = 0; y < v.clen; ++y)
+      for (int x = 0; x < v.clen; ++x) {
+        Instruction in;
+        in.op = Opcode::StoreBoth;
+        in.voxel = Voxel3{x, y, z};
+        in.value = v.value_at(in.voxel);
+        in.segment = v.segment_at(in.voxel);
+        p.push_back(in);
+      }
+  return p;
+}
+
 }  // namespace div2a

@@ -207,18 +207,7 @@ bool VoxelProcessor::idle() const {
 
 std::uint64_t VoxelProcessor::store_volume(const Volume& volume) {
   if (!idle() || trace_) {  // not idle, or a waveform wants every cycle: the stages do it
-    std::vector<Instruction> stores;
-    stores.reserve(volume.value.size());
-    for (int z = 0; z < volume.clen; ++z)
-      for (int y = 0; y < volume.clen; ++y)
-        for (int x = 0; x < volume.clen; ++x) {
-          Instruction st;
-          st.op = Opcode::StoreBoth;
-          st.voxel = Voxel3{x, y, z};
-          st.value = volume.value_at(st.voxel);
-          st.segment = volume.segment_at(st.voxel);
-          stores.push_back(st);
-        }
+    const std::vector<Instruction> stores = store_program(volume);
     const std::uint64_t c0 = cycle_;
     std::size_t next = 0;
     while (next < stores.size()) {
@@ -245,14 +234,7 @@ std::uint64_t VoxelProcessor::store_volume(const Volume& volume) {
   ag_.controller().skip_issues(static_cast<std::uint32_t>(n));
   vi_.controller().skip_issues(static_cast<std::uint32_t>(n));
   si_.controller().skip_issues(static_cast<std::uint32_t>(n));
-  ag_.clear_slots();
-  vi_.clear_slots();
-  si_.clear_slots();
-  r3_.d() = MemoryCommand{};
-  r3_.clock();
-  r3_.d() = MemoryCommand{};
-  cycle_ += n;
-  t_ += n;
+  skip_idle_cycles(n);  // the stages past stage 4 do nothing for a store: as empty as idle ones
   busy_cycles_ += n;
   last_access_t_ = t_ - 1;
   ever_issued_ = true;
