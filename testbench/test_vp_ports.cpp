@@ -211,3 +211,35 @@ TEST_CASE("ports: results read through P1 while P0 waits on a full instruction F
   CHECK_FALSE(refused);
   CHECK(read == 1u + 64u * 15u + 40u);  // trace2: points from z = 1 to 15.98 and the end record, then 40 resamples
 }
+
+TEST_CASE("ports: sticky bits for an empty read and a bad opcode, cleared by writing STATUS", "[vp][ports]") {
+  vptest::fresh_simcontext();
+  Fixture f;
+  std::uint32_t after_errors = 0, after_clear = 0, opcode_read = 1;
+  tlm::tlm_response_status bad_opcode = tlm::TLM_OK_RESPONSE, read_only = tlm::TLM_OK_RESPONSE;
+  struct Runner : sc_core::sc_module {
+    SC_HAS_PROCESS(Runner);
+    std::function<void()> body;
+    Runner(sc_core::sc_module_name n, std::function<void()> b) : sc_core::sc_module(n), body(std::move(b)) { SC_THREAD(run); }
+    void run() { body(); }
+  };
+  Runner runner("runner", [&] {
+    f.dsp.read(regs::kResultLut);      // empty: reads 0, sets "empty read"
+    f.dsp.write(regs::kOpcode, 14);    // not an opcode
+    bad_opcode = f.dsp.last;
+    f.dsp.write(regs::kResultValue, 1);  // read-only
+    read_only = f.dsp.last;
+    opcode_read = f.dsp.read(regs::kOpcode);
+    after_errors = f.dsp.read(regs::kStatus);
+    f.dsp.write(regs::kStatus, regs::kStickyEmptyRead | regs::kStickyBadOpcode);
+    after_clear = f.dsp.read(regs::kStatus);
+    sc_core::sc_stop();
+  });
+  sc_core::sc_start();
+  CHECK((after_errors & regs::kStickyEmptyRead));
+  CHECK((after_errors & regs::kStickyBadOpcode));
+  CHECK(bad_opcode == tlm::TLM_GENERIC_ERROR_RESPONSE);
+  CHECK(read_only == tlm::TLM_GENERIC_ERROR_RESPONSE);
+  CHECK(opcode_read == 0);
+  CHECK((after_clear & (regs::kStickyEmptyRead | regs::kStickyBadOpcode)) == 0);
+}

@@ -116,12 +116,12 @@ TEST_CASE("search blocks 2+n, or min(13+m, 2+n) when the threshold is exceeded a
   }
 }
 
-TEST_CASE("trace1 blocks 2+7n and trace2 2+n, for n up to 256 points", "[vp][timing]") {
+TEST_CASE("trace1 blocks 2+7n and trace2 2+n, for every n up to 256 points", "[vp][timing]") {
   vptest::fresh_simcontext();
   vp::VoxelProcessor m("vp", params(64, 1, 1));
   golden::GoldenVoxelProcessor g(m.params().memory, 0);
   std::vector<Instruction> program;
-  for (int n = 0; n <= 256; n += (n < 40 ? 1 : 9))
+  for (int n = 0; n <= 256; ++n)
     for (Opcode op : {Opcode::Trace1, Opcode::Trace2}) {
       // Quarter-voxel steps along -y from y = n/4 - 1/4: n points until y < 0.
       Instruction t = make(op);
