@@ -57,6 +57,45 @@ TEST_CASE("machine frame equals the golden frame with interleaving, views and sp
   check_frame(head, {64, 4, 2, 32, true, false, false});
   check_frame(head, {64, 8, 1, 32, false, false, true});
   check_frame(make_sphere_volume(32), {32, 2, 1, 24, true, true, false});
+  check_frame(head, {64, 16, 1, 24, true, true, true});
+  check_frame(head, {64, 8, 2, 24, false, true, true});
+  check_frame(head, {64, 1, 4, 24, true, false, true});
+  check_frame(head, {64, 2, 4, 24, false, true, false});
+  check_frame(make_marschner_lobb(64), {64, 4, 2, 24, true, true, true});
+}
+
+TEST_CASE("ring link and central bus timing: bandwidth, latency, queueing", "[machine]") {
+  machine::LinkParams lp;  // 20 Mbyte/s, 100 ns
+  machine::RingLink link(lp);
+  const sc_core::sc_time t0(1, sc_core::SC_US);
+  // 48 bytes at 20 Mbyte/s take 2.4 us; the message arrives 100 ns after it has crossed.
+  CHECK(link.send(0, machine::kRayMessageBytes, t0) == t0 + sc_core::sc_time(2500, sc_core::SC_NS));
+  // A second one offered at the same time waits for the first; the other direction does not.
+  CHECK(link.send(0, machine::kRayMessageBytes, t0) == t0 + sc_core::sc_time(4900, sc_core::SC_NS));
+  CHECK(link.send(1, machine::kRayMessageBytes, t0) == t0 + sc_core::sc_time(2500, sc_core::SC_NS));
+  CHECK(link.direction(0).queued_time == sc_core::sc_time(2400, sc_core::SC_NS));
+  machine::CentralBus bus(machine::BusParams{});  // 4 bytes at 25 MHz
+  // 20 bytes are 5 words: 200 ns; a second transfer queues behind the first.
+  CHECK(bus.transfer(machine::kFinalValueBytes, t0) == t0 + sc_core::sc_time(200, sc_core::SC_NS));
+  CHECK(bus.transfer(machine::kFinalValueBytes, t0) == t0 + sc_core::sc_time(400, sc_core::SC_NS));
+}
+
+TEST_CASE("machine parameters out of range are refused with the key", "[machine]") {
+  const Volume head = make_head_phantom(32);
+  machine::MachineParams mp;
+  mp.memory.clen = 32;
+  mp.memory.p = 2;
+  mp.link.buffer_messages = 0;
+  vptest::fresh_simcontext();
+  CHECK_THROWS_WITH(machine::Div2aMachine("m", mp, head), Catch::StartsWith("link.buffer_messages: must be from 1"));
+  mp.link.buffer_messages = 4;
+  mp.bus.width_bytes = 0;
+  vptest::fresh_simcontext();
+  CHECK_THROWS_WITH(machine::Div2aMachine("m", mp, head), Catch::StartsWith("bus.width_bytes:"));
+  mp.bus.width_bytes = 4;
+  mp.memory.clen = 64;
+  vptest::fresh_simcontext();
+  CHECK_THROWS_WITH(machine::Div2aMachine("m", mp, head), "clen: must equal the volume's edge 32 (got 64)");
 }
 
 TEST_CASE("tiny link buffers hold senders back without changing the frame", "[machine]") {

@@ -6,7 +6,9 @@
 #include <zlib.h>
 
 #include <cstring>
+#include <cmath>
 #include <fstream>
+#include <iterator>
 
 #include "volume/volume_files.hpp"
 
@@ -125,6 +127,26 @@ TEST_CASE("NIfTI-1: bad files are one clear error each", "[volume][nifti]") {
   write(path, d);
   CHECK(error_of(path).find("must each be 1 to 512") != std::string::npos);
   CHECK(error_of(temp_path("missing.nii")) == temp_path("missing.nii") + ": cannot open");
+  d = good;
+  put<float>(d, 112, std::nanf(""), false);
+  write(path, d);
+  CHECK(error_of(path).find("scl_slope and scl_inter must be finite") != std::string::npos);
+  d = good;
+  put<float>(d, 108, 349.5f, false);
+  write(path, d);
+  CHECK(error_of(path).find("vox_offset must be a whole number") != std::string::npos);
+  d = good;
+  put<std::int16_t>(d, 72, 16, false);
+  write(path, d);
+  CHECK(error_of(path).find("bitpix 16 does not match datatype 2") != std::string::npos);
+  // A gzip stream cut before its trailer.
+  const std::string gz = path + ".gz";
+  write(gz, good, true);
+  std::ifstream in(gz, std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ofstream(gz, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size() - 4));
+  CHECK(error_of(gz).find("truncated gzip stream") != std::string::npos);
+  std::remove(gz.c_str());
   std::remove(path.c_str());
 }
 
@@ -139,6 +161,12 @@ TEST_CASE("labels as segment numbers: same space, at most 255, remapping", "[vol
   CHECK(r.segment_at(Voxel3{o + 0, o, o}) == 0);  // label 0 stays 0
   CHECK(r.segment_at(Voxel3{o + 1, o, o}) == 1);  // 17 -> 1
   CHECK(r.segment_at(Voxel3{o + 2, o, o}) == 2);  // 300 -> 2
+  write(lp, nifti(10, 10, 10, 16, false, [](std::size_t i) { return i % 2 ? 1.5 : 0.0; }));
+  const Samples fractional = read_nifti(lp);
+  CHECK_THROWS_WITH(make_volume(vp, v, &fractional, lp), lp + ": labels must be non-negative integers");
+  write(lp, nifti(10, 10, 10, 4, false, [](std::size_t i) { return static_cast<double>(i % 300); }));
+  const Samples many = read_nifti(lp);
+  CHECK_THROWS_WITH(make_volume(vp, v, &many, lp, true), lp + ": 299 labels; at most 255 fit the 8-bit segment numbers");
   write(lp, nifti(10, 10, 9, 2, false, ramp));
   const Samples wrong = read_nifti(lp);
   CHECK_THROWS_WITH(make_volume(vp, v, &wrong, lp), Catch::StartsWith(lp + ": labels are 10 x 10 x 9 but"));

@@ -232,9 +232,14 @@ int run_frame(const Options& o) {
   const bool conserved = s.rays_finished == s.rays_started && s.rays_started + s.background == s.pixels &&
                          s.pixels_written_twice == 0 && s.messages_received == s.messages;
   // What bounds the frame: the busiest DSP, voxel processor, link direction, or the bus.
-  double dsp = 0, vpt = 0, link = 0;
+  // A DSP polling an empty result FIFO waits on its voxel processor: that is not DSP work.
+  double dsp = 0, dsp_wait = 0, vpt = 0, link = 0;
   for (int i = 0; i < g.p; ++i) {
-    dsp = std::max(dsp, m.image_processor(i).stats().dsp_busy.to_seconds());
+    const auto& st = m.image_processor(i).stats();
+    if (st.dsp_busy.to_seconds() - st.dsp_polling.to_seconds() > dsp) {
+      dsp = st.dsp_busy.to_seconds() - st.dsp_polling.to_seconds();
+      dsp_wait = st.dsp_polling.to_seconds();
+    }
     vpt = std::max(vpt, s.vp_busy_cycles[static_cast<std::size_t>(i)] * mp.vp_clock_period_ns * 1e-9);
     if (g.p > 1)
       for (int d = 0; d < 2; ++d) link = std::max(link, m.link(i).direction(d).busy_time.to_seconds());
@@ -246,8 +251,8 @@ int run_frame(const Options& o) {
                                                             : "the central bus";
   std::printf("  frame: %.3f ms simulated = %.1f frames per second; bounded by %s\n", frame * 1e3,
               frame > 0 ? 1.0 / frame : 0.0, bound);
-  std::printf("  busiest: DSP %.3f ms, voxel processor %.3f ms (%.1f frames/s if it alone bounded), link %.3f ms, bus %.3f ms\n",
-              dsp * 1e3, vpt * 1e3, vpt > 0 ? 1.0 / vpt : 0.0, link * 1e3, bus * 1e3);
+  std::printf("  busiest: DSP %.3f ms of work (and %.3f ms polling its voxel processor), voxel processor %.3f ms (%.1f frames/s if it alone bounded), link %.3f ms, bus %.3f ms\n",
+              dsp * 1e3, dsp_wait * 1e3, vpt * 1e3, vpt > 0 ? 1.0 / vpt : 0.0, link * 1e3, bus * 1e3);
   std::printf("  rays %llu started, %llu finished, %llu background; %llu ray messages, %llu hops; %llu points previewed, %llu shaded (golden)\n",
               static_cast<unsigned long long>(s.rays_started), static_cast<unsigned long long>(s.rays_finished),
               static_cast<unsigned long long>(s.background), static_cast<unsigned long long>(s.messages),
@@ -263,21 +268,26 @@ int run_frame(const Options& o) {
               std::chrono::duration<double>(t3 - t2).count());
   write_exr(o.out + ".exr", got);
   write_png(o.out + ".png", got);
-  char json[2048];
-  std::snprintf(json, sizeof json,
+  std::string name;  // the volume's name, escaped for JSON
+  for (char c : source) {
+    if (c == '"' || c == '\\') name.push_back('\\');
+    if (static_cast<unsigned char>(c) >= 0x20) name.push_back(c);
+  }
+  std::vector<char> json(4096 + name.size());
+  std::snprintf(json.data(), json.size(),
                 "{\n  \"clen\": %d, \"p\": %d, \"ilv\": %d, \"pixels\": %d, \"volume\": \"%s\",\n"
                 "  \"frame_ms\": %.6f, \"frames_per_second\": %.4f, \"bound_by\": \"%s\",\n"
-                "  \"busiest_dsp_ms\": %.6f, \"busiest_voxel_processor_ms\": %.6f, \"busiest_link_ms\": %.6f, \"bus_ms\": %.6f,\n"
+                "  \"busiest_dsp_work_ms\": %.6f, \"its_polling_ms\": %.6f, \"busiest_voxel_processor_ms\": %.6f, \"busiest_link_ms\": %.6f, \"bus_ms\": %.6f,\n"
                 "  \"rays_started\": %llu, \"rays_finished\": %llu, \"background\": %llu, \"messages\": %llu, \"hops\": %llu,\n"
                 "  \"load_ms\": %.6f, \"broadcast_ms\": %.6f,\n"
                 "  \"bit_identical_to_golden\": %s, \"each_pixel_once\": %s\n}\n",
-                g.clen, g.p, g.ilv, o.pixels, source.c_str(), frame * 1e3, frame > 0 ? 1.0 / frame : 0.0, bound,
-                dsp * 1e3, vpt * 1e3, link * 1e3, bus * 1e3, static_cast<unsigned long long>(s.rays_started),
+                g.clen, g.p, g.ilv, o.pixels, name.c_str(), frame * 1e3, frame > 0 ? 1.0 / frame : 0.0, bound,
+                dsp * 1e3, dsp_wait * 1e3, vpt * 1e3, link * 1e3, bus * 1e3, static_cast<unsigned long long>(s.rays_started),
                 static_cast<unsigned long long>(s.rays_finished), static_cast<unsigned long long>(s.background),
                 static_cast<unsigned long long>(s.messages), static_cast<unsigned long long>(s.hops),
                 s.load_time.to_seconds() * 1e3, s.broadcast_time.to_seconds() * 1e3,
                 differ == 0 ? "true" : "false", conserved ? "true" : "false");
-  write_text_file(o.out + "_stats.json", json);
+  write_text_file(o.out + "_stats.json", json.data());
   std::printf("  wrote %s.exr, %s.png, %s_stats.json\n", o.out.c_str(), o.out.c_str(), o.out.c_str());
   return differ == 0 && conserved ? 0 : 1;
 }

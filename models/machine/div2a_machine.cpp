@@ -20,6 +20,14 @@ Div2aMachine::Div2aMachine(sc_core::sc_module_name name, const MachineParams& pa
       bus_(params.bus),
       frame_(params.render.view.width, params.render.view.height),
       written_(static_cast<std::size_t>(params.render.view.width) * params.render.view.height, 0) {
+  if (params.link.buffer_messages < 1 || params.link.buffer_messages > 1 << 20)
+    throw ConfigError("link.buffer_messages", "must be from 1 to 1048576 (got " + std::to_string(params.link.buffer_messages) + ")");
+  if (!(params.link.bytes_per_second > 0) || !(params.link.latency_ns >= 0))
+    throw ConfigError("link.bytes_per_second", "must be above 0, and the latency at least 0");
+  if (params.bus.width_bytes < 1 || params.bus.width_bytes > 64 || !(params.bus.clock_mhz > 0))
+    throw ConfigError("bus.width_bytes", "must be from 1 to 64 bytes, with a clock above 0 MHz");
+  if (!(params.dsp.cycle_ns > 0))
+    throw ConfigError("dsp.cycle_ns", "must be above 0");
   if (volume.clen != params.memory.clen)
     throw ConfigError("clen", "must equal the volume's edge " + std::to_string(volume.clen) + " (got " +
                                   std::to_string(params.memory.clen) + ")");

@@ -32,7 +32,8 @@ ImageProcessor::ImageProcessor(sc_core::sc_module_name name, int index, const Ma
   tlm_utils::tlm_quantumkeeper::set_global_quantum(sc_core::sc_time(1, sc_core::SC_US));
   qk_.reset();
   SC_THREAD(rtp_main);
-  SC_THREAD(iop_main);
+  SC_THREAD(iop_from_left);
+  SC_THREAD(iop_from_right);
 }
 
 void ImageProcessor::work(int cycles) {
@@ -72,13 +73,18 @@ void ImageProcessor::issue(Opcode op, const FixedPoint3& p, const FixedPoint3& d
   access(true, regs::kOpcode, static_cast<std::uint32_t>(op));
 }
 
-ResultRecord ImageProcessor::wait_record() {
+ResultRecord ImageProcessor::wait_record(bool flags_only) {
   std::uint32_t v;
-  while (!((v = access(false, regs::kResultValue, 0)) & regs::kResultValidBit)) {
-  }
+  while (!((v = access(false, regs::kResultValue, 0)) & regs::kResultValidBit))
+    stats_.dsp_polling += sc_core::sc_time(params_.dsp.cycle_ns * params_.dsp.port_access_cycles, sc_core::SC_NS);
   ResultRecord r;
   r.value = static_cast<VoxelValue>(v & 0xFFF);
   r.flags = static_cast<std::uint8_t>((v >> 16) & 0x1F);
+  if (flags_only && !(r.flags & kFlagEndOfSegment)) {  // a record to drop: only flush it
+    access(true, regs::kFlush, 0);
+    ++stats_.records;
+    return r;
+  }
   if (!(r.flags & kFlagEndOfSegment)) {  // a point record: the rest of its fields
     const std::uint32_t xy = access(false, regs::kResultNormalXY, 0), zl = access(false, regs::kResultNormalZLength, 0);
     r.normal = {regs::decode_normal(xy & 0xFFFF), regs::decode_normal(xy >> 16), regs::decode_normal(zl & 0xFFFF)};
@@ -132,7 +138,7 @@ void ImageProcessor::segment(RayMessage m) {
   ++stats_.traces;
   issue(Opcode::Trace1, p, m.increment);
   for (;;) {
-    const ResultRecord r = wait_record();
+    const ResultRecord r = wait_record(st.terminated);
     if (r.flags & kFlagEndOfSegment) {
       if (st.terminated) {
         qk_.sync();
@@ -194,17 +200,20 @@ void ImageProcessor::rtp_main() {
   }
 }
 
-void ImageProcessor::iop_main() {
+void ImageProcessor::iop_main(int direction) {
+  auto& pending = pending_[static_cast<std::size_t>(direction)];
   for (;;) {
-    sc_core::wait(arrival_event_.default_event());
-    const sc_core::sc_time now = sc_core::sc_time_stamp();
-    while (!pending_.empty() && pending_.begin()->first <= now) {
-      RayMessage m = pending_.begin()->second;
-      pending_.erase(pending_.begin());
-      if (m.destination == index_) {  // for this processor's ray tracing processor (its memory)
+    sc_core::wait(arrival_event_[static_cast<std::size_t>(direction)].default_event());
+    // The clock is read again for every message: a forward may have waited for room meanwhile,
+    // and messages that arrived during the wait are due now.
+    while (!pending.empty() && pending.begin()->first <= sc_core::sc_time_stamp()) {
+      RayMessage m = pending.begin()->second;
+      pending.erase(pending.begin());
+      if (m.destination == index_) {  // for this processor: into the ray tracing processor's memory
         ++stats_.messages_received;
         machine_.release_link(m);
         inbox_.push_back(m);
+        stats_.inbox_peak = std::max<std::uint64_t>(stats_.inbox_peak, inbox_.size());
         inbox_event_.notify(sc_core::SC_ZERO_TIME);
       } else {  // store and forward, further along the same direction, once there is room
         ++stats_.messages_forwarded;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <array>
 #include <deque>
 #include <map>
 #include <memory>
@@ -31,14 +32,19 @@ class ImageProcessor : public sc_core::sc_module {
   vp::VoxelProcessor voxel_processor;
 
   // The I/O processor: a message for this ring stop arrives at `when`.
+  // Each ring direction has its own receiving side, so that a forward waiting for room in one
+  // direction does not hold up the other (2.3: both directions at once).
   void arrive(const RayMessage& m, const sc_core::sc_time& delay) {
-    pending_.emplace(sc_core::sc_time_stamp() + delay, m);
-    arrival_event_.notify(delay);
+    const std::size_t d = static_cast<std::size_t>(m.arrived_direction);
+    pending_[d].emplace(sc_core::sc_time_stamp() + delay, m);
+    arrival_event_[d].notify(delay);
   }
 
   struct Stats {
     std::uint64_t rays_started = 0, segments = 0, records = 0, messages_sent = 0, messages_forwarded = 0;
     std::uint64_t messages_received = 0;
+    std::uint64_t inbox_peak = 0;  // ray messages waiting in the ray tracing processor's memory
+    sc_core::sc_time dsp_polling = sc_core::SC_ZERO_TIME;  // of dsp_busy: polls of an empty FIFO
     std::uint64_t finals = 0, searches = 0, traces = 0;
     sc_core::sc_time dsp_busy = sc_core::SC_ZERO_TIME;
   };
@@ -48,22 +54,24 @@ class ImageProcessor : public sc_core::sc_module {
 
  private:
   void rtp_main();
-  void iop_main();
+  void iop_main(int direction);
+  void iop_from_left() { iop_main(0); }   // messages travelling towards higher numbers
+  void iop_from_right() { iop_main(1); }
   void segment(RayMessage m);
   void forward_or_finish(RayMessage m, const FixedPoint3& next);
   void send(RayMessage m);
   // DSP-side port accesses (paper 3.1 register map).
   std::uint32_t access(bool write, std::uint32_t address, std::uint32_t data);
   void issue(Opcode op, const FixedPoint3& p, const FixedPoint3& d, std::uint32_t data = 0);
-  ResultRecord wait_record();
+  ResultRecord wait_record(bool flags_only = false);
   void work(int cycles);
 
   int index_;
   MachineParams params_;
   Div2aMachine& machine_;
   tlm_utils::tlm_quantumkeeper qk_;
-  std::multimap<sc_core::sc_time, RayMessage> pending_;  // messages on their way to this IOP
-  sc_core::sc_event_queue arrival_event_;
+  std::array<std::multimap<sc_core::sc_time, RayMessage>, 2> pending_;  // on their way to this IOP
+  std::array<sc_core::sc_event_queue, 2> arrival_event_;
   std::deque<RayMessage> inbox_;                        // ray messages for this RTP
   sc_core::sc_event inbox_event_;
   Stats stats_;

@@ -12,25 +12,33 @@ namespace div2a {
 
 namespace {
 
-std::vector<unsigned char> read_all(const std::string& path) {
-  gzFile f = gzopen(path.c_str(), "rb");  // also reads uncompressed files as they are
+// Up to `limit` bytes of the file, decompressing gzip on the fly (zlib reads plain files as they
+// are). Stops at the limit, so a small header cannot make it inflate gigabytes; a gzip stream that
+// ends before its trailer is an error, not a short file.
+std::vector<unsigned char> read_bytes(const std::string& path, std::size_t limit) {
+  gzFile f = gzopen(path.c_str(), "rb");
   if (!f) throw VolumeError(path + ": cannot open");
   std::vector<unsigned char> data;
   unsigned char buf[1 << 16];
-  for (;;) {
-    const int n = gzread(f, buf, sizeof buf);
+  while (data.size() < limit) {
+    const std::size_t want = std::min(sizeof buf, limit - data.size());
+    const int n = gzread(f, buf, static_cast<unsigned>(want));
     if (n < 0) {
       int err = 0;
       const std::string what = gzerror(f, &err);
       gzclose(f);
       throw VolumeError(path + ": cannot read (" + what + ")");
     }
-    if (n == 0) break;
-    data.insert(data.end(), buf, buf + n);
-    if (data.size() > (std::size_t{1} << 32)) {
-      gzclose(f);
-      throw VolumeError(path + ": larger than 4 GiB");
+    if (n == 0) {
+      int err = 0;
+      gzerror(f, &err);
+      const int closed = gzclose(f);
+      if (err == Z_BUF_ERROR || closed == Z_BUF_ERROR)
+        throw VolumeError(path + ": truncated gzip stream after " + std::to_string(data.size()) + " bytes");
+      if (closed != Z_OK) throw VolumeError(path + ": cannot read (corrupt gzip stream)");
+      return data;
     }
+    data.insert(data.end(), buf, buf + n);
   }
   gzclose(f);
   return data;
@@ -73,7 +81,7 @@ int bytes_of(int datatype) {
 }  // namespace
 
 Samples read_nifti(const std::string& path) {
-  const std::vector<unsigned char> d = read_all(path);
+  std::vector<unsigned char> d = read_bytes(path, 352);
   if (d.empty()) throw VolumeError(path + ": empty file");
   if (d.size() < 348) throw VolumeError(path + ": truncated header (" + std::to_string(d.size()) + " of 348 bytes)");
   bool swap = false;
@@ -94,9 +102,9 @@ Samples read_nifti(const std::string& path) {
   s.ny = get<std::int16_t>(d, 44, swap);
   s.nz = get<std::int16_t>(d, 46, swap);
   for (int k = 4; k <= ndim; ++k)
-    if (get<std::int16_t>(d, 40 + 2 * static_cast<std::size_t>(k), swap) > 1)
+    if (get<std::int16_t>(d, 40 + 2 * static_cast<std::size_t>(k), swap) != 1)
       throw VolumeError(path + ": byte " + std::to_string(40 + 2 * k) + ": dim[" + std::to_string(k) +
-                        "] > 1: only one 3-D volume is read");
+                        "] must be 1: only one 3-D volume is read (dim[4] > 1 is a time series)");
   if (s.nx < 1 || s.ny < 1 || s.nz < 1 || s.nx > 512 || s.ny > 512 || s.nz > 512)
     throw VolumeError(path + ": byte 42: dimensions " + std::to_string(s.nx) + " x " + std::to_string(s.ny) + " x " +
                       std::to_string(s.nz) + " must each be 1 to 512");
@@ -105,13 +113,22 @@ Samples read_nifti(const std::string& path) {
   if (bytes == 0)
     throw VolumeError(path + ": byte 70: datatype " + std::to_string(datatype) +
                       " is not supported (8/16/32-bit integers, 32/64-bit floats)");
+  const int bitpix = get<std::int16_t>(d, 72, swap);
+  if (bitpix != 8 * bytes)
+    throw VolumeError(path + ": byte 72: bitpix " + std::to_string(bitpix) + " does not match datatype " +
+                      std::to_string(datatype) + " (" + std::to_string(8 * bytes) + " bits)");
   const float vox_offset = get<float>(d, 108, swap);
   float slope = get<float>(d, 112, swap);
   const float inter = get<float>(d, 116, swap);
-  if (!(vox_offset >= 348) || vox_offset > 1e6) throw VolumeError(path + ": byte 108: vox_offset must be at least 348");
-  if (slope == 0 || !std::isfinite(slope)) slope = 1;  // 0 means "no scaling" in NIfTI-1
+  if (!(vox_offset >= 348) || vox_offset > 1e6 || vox_offset != std::floor(vox_offset))
+    throw VolumeError(path + ": byte 108: vox_offset must be a whole number of bytes from 348 to 1e6");
+  if (!std::isfinite(slope) || !std::isfinite(inter))
+    throw VolumeError(path + ": byte 112: scl_slope and scl_inter must be finite numbers");
+  if (slope == 0) slope = 1;  // 0 means "no scaling" in NIfTI-1
   const std::size_t n = static_cast<std::size_t>(s.nx) * s.ny * s.nz;
   const std::size_t off = static_cast<std::size_t>(vox_offset);
+  // No more than the header asks for (and one byte, so that a gzip stream is read to its trailer).
+  d = read_bytes(path, off + n * static_cast<std::size_t>(bytes) + 1);
   if (d.size() < off + n * static_cast<std::size_t>(bytes))
     throw VolumeError(path + ": truncated: " + std::to_string(d.size()) + " bytes, the header needs " +
                       std::to_string(off + n * static_cast<std::size_t>(bytes)));
@@ -124,10 +141,13 @@ Samples read_nifti(const std::string& path) {
 Samples read_raw(const std::string& path, const RawSpec& spec) {
   if (spec.nx < 1 || spec.ny < 1 || spec.nz < 1 || spec.nx > 512 || spec.ny > 512 || spec.nz > 512)
     throw VolumeError(path + ": raw dimensions must each be 1 to 512");
-  const std::vector<unsigned char> d = read_all(path);
-  if (d.empty()) throw VolumeError(path + ": empty file");
   const int bytes = spec.type == RawType::U8 ? 1 : spec.type == RawType::F32 ? 4 : 2;
   const std::size_t n = static_cast<std::size_t>(spec.nx) * spec.ny * spec.nz;
+  const std::vector<unsigned char> d = read_bytes(path, n * static_cast<std::size_t>(bytes) + 1);
+  if (d.empty()) throw VolumeError(path + ": empty file");
+  if (d.size() > n * static_cast<std::size_t>(bytes))
+    throw VolumeError(path + ": longer than " + std::to_string(spec.nx) + " x " + std::to_string(spec.ny) + " x " +
+                      std::to_string(spec.nz) + " samples of " + std::to_string(bytes) + " bytes");
   if (d.size() != n * static_cast<std::size_t>(bytes))
     throw VolumeError(path + ": " + std::to_string(d.size()) + " bytes, but " + std::to_string(spec.nx) + " x " +
                       std::to_string(spec.ny) + " x " + std::to_string(spec.nz) + " samples of " + std::to_string(bytes) +
