@@ -27,6 +27,7 @@ ImageProcessor::ImageProcessor(sc_core::sc_module_name name, int index, const Ma
       index_(index),
       params_(params),
       machine_(m) {
+  port_access_time_ = sc_core::sc_time(params.dsp.cycle_ns * params.dsp.port_access_cycles, sc_core::SC_NS);
   iSocketP0.bind(voxel_processor.tSocketP0);
   iSocketP1.bind(voxel_processor.tSocketP1);
   tlm_utils::tlm_quantumkeeper::set_global_quantum(sc_core::sc_time(1, sc_core::SC_US));
@@ -37,7 +38,8 @@ ImageProcessor::ImageProcessor(sc_core::sc_module_name name, int index, const Ma
 }
 
 void ImageProcessor::work(int cycles) {
-  const sc_core::sc_time t(params_.dsp.cycle_ns * cycles, sc_core::SC_NS);
+  const sc_core::sc_time t =
+      cycles == params_.dsp.port_access_cycles ? port_access_time_ : sc_core::sc_time(params_.dsp.cycle_ns * cycles, sc_core::SC_NS);
   qk_.inc(t);
   stats_.dsp_busy += t;
 }
@@ -76,7 +78,7 @@ void ImageProcessor::issue(Opcode op, const FixedPoint3& p, const FixedPoint3& d
 ResultRecord ImageProcessor::wait_record(bool flags_only) {
   std::uint32_t v;
   while (!((v = access(false, regs::kResultValue, 0)) & regs::kResultValidBit))
-    stats_.dsp_polling += sc_core::sc_time(params_.dsp.cycle_ns * params_.dsp.port_access_cycles, sc_core::SC_NS);
+    stats_.dsp_polling += port_access_time_;
   ResultRecord r;
   r.value = static_cast<VoxelValue>(v & 0xFFF);
   r.flags = static_cast<std::uint8_t>((v >> 16) & 0x1F);

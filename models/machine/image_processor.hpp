@@ -70,6 +70,7 @@ class ImageProcessor : public sc_core::sc_module {
   MachineParams params_;
   Div2aMachine& machine_;
   tlm_utils::tlm_quantumkeeper qk_;
+  sc_core::sc_time port_access_time_;  // one register access of the DSP (computed once)
   std::array<std::multimap<sc_core::sc_time, RayMessage>, 2> pending_;  // on their way to this IOP
   std::array<sc_core::sc_event_queue, 2> arrival_event_;
   std::deque<RayMessage> inbox_;                        // ray messages for this RTP
