@@ -101,13 +101,7 @@ TEST_CASE("ports: instructions through P0, results through P1, equal to the gold
   for (const Instruction& in : load) gold.execute(in, want);
   for (const Instruction& in : mixed) gold.execute(in, want);
   std::uint32_t status_empty = 0, empty_value = 1, status_after = 0;
-  struct Runner : sc_core::sc_module {
-    SC_HAS_PROCESS(Runner);
-    std::function<void()> body;
-    Runner(sc_core::sc_module_name n, std::function<void()> b) : sc_core::sc_module(n), body(std::move(b)) { SC_THREAD(run); }
-    void run() { body(); }
-  };
-  Runner runner("runner", [&] {
+  vptest::ThreadRunner runner("runner", [&] {
     status_empty = f.dsp.read(regs::kStatus);
     empty_value = f.dsp.read(regs::kResultValue);
     f.dsp.write(regs::kStatus, 0xFFFFFFFFu);  // clear the sticky bits
@@ -140,13 +134,7 @@ TEST_CASE("ports: a full instruction FIFO makes the OPCODE write wait in simulat
   vptest::fresh_simcontext();
   Fixture f;
   std::vector<sc_core::sc_time> delays;
-  struct Runner : sc_core::sc_module {
-    SC_HAS_PROCESS(Runner);
-    std::function<void()> body;
-    Runner(sc_core::sc_module_name n, std::function<void()> b) : sc_core::sc_module(n), body(std::move(b)) { SC_THREAD(run); }
-    void run() { body(); }
-  };
-  Runner runner("runner", [&] {
+  vptest::ThreadRunner runner("runner", [&] {
     // A trace2 of many points, then 9 resamples written back to back: the ninth must wait.
     Instruction t;
     t.op = Opcode::Trace2;
@@ -174,18 +162,7 @@ TEST_CASE("ports: results read through P1 while P0 waits on a full instruction F
   Fixture f;
   std::size_t read = 0;
   bool refused = false, writer_done = false;
-  struct Runner : sc_core::sc_module {
-    SC_HAS_PROCESS(Runner);
-    std::function<void()> a, b;
-    Runner(sc_core::sc_module_name n, std::function<void()> x, std::function<void()> y)
-        : sc_core::sc_module(n), a(std::move(x)), b(std::move(y)) {
-      SC_THREAD(run_a);
-      SC_THREAD(run_b);
-    }
-    void run_a() { a(); }
-    void run_b() { b(); }
-  };
-  Runner runner(
+  vptest::ThreadRunner runner(
       "runner",
       [&] {
         Instruction t;
@@ -217,13 +194,7 @@ TEST_CASE("ports: sticky bits for an empty read and a bad opcode, cleared by wri
   Fixture f;
   std::uint32_t after_errors = 0, after_clear = 0, opcode_read = 1;
   tlm::tlm_response_status bad_opcode = tlm::TLM_OK_RESPONSE, read_only = tlm::TLM_OK_RESPONSE;
-  struct Runner : sc_core::sc_module {
-    SC_HAS_PROCESS(Runner);
-    std::function<void()> body;
-    Runner(sc_core::sc_module_name n, std::function<void()> b) : sc_core::sc_module(n), body(std::move(b)) { SC_THREAD(run); }
-    void run() { body(); }
-  };
-  Runner runner("runner", [&] {
+  vptest::ThreadRunner runner("runner", [&] {
     f.dsp.read(regs::kResultLut);      // empty: reads 0, sets "empty read"
     f.dsp.write(regs::kOpcode, 14);    // not an opcode
     bad_opcode = f.dsp.last;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <random>
 #include <vector>
 
@@ -26,6 +27,19 @@ inline void fresh_simcontext() {
   sc_core::sc_curr_simcontext = new sc_core::sc_simcontext();
   sc_core::sc_default_global_context = sc_core::sc_curr_simcontext;
 }
+
+// A module that runs test code as an SC_THREAD (and optionally a second one beside it).
+struct ThreadRunner : sc_core::sc_module {
+  SC_HAS_PROCESS(ThreadRunner);
+  std::function<void()> a, b;
+  ThreadRunner(sc_core::sc_module_name n, std::function<void()> x, std::function<void()> y = nullptr)
+      : sc_core::sc_module(n), a(std::move(x)), b(std::move(y)) {
+    SC_THREAD(run_a);
+    if (b) SC_THREAD(run_b);
+  }
+  void run_a() { a(); }
+  void run_b() { b(); }
+};
 
 using vp::DriveResult;
 using vp::drive;

@@ -6,6 +6,7 @@
 // every cycle (VoxelProcessor::set_lockstep_check) and can upset one (inject_controller_upset).
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include "common/formats.hpp"
@@ -51,5 +52,29 @@ class Controller {
   ControllerState state_;
   ControlVector continuation_;  // derived from state_.op when it was taken; not part of the compared state
 };
+
+// Stage 1's readout, the same in every chip: the controller copy decides from this chip's FIFO
+// head; on a new instruction the chip takes its operands off its FIFO copy.
+template <typename Operands, typename Fifo>
+IssueDecision read_out(Controller& controller, Fifo& fifo, bool sync_stop, Operands& current) {
+  const bool head = !fifo.empty();
+  const IssueDecision d = controller.step(head, head ? fifo.front().op : Opcode::Reset, sync_stop);
+  if (d.cv.valid() && d.pop) {
+    current = fifo.front();
+    fifo.pop();
+  }
+  return d;
+}
+
+// The fraction adders of the VI and the SI (3.5, 3.6: the SI has "the same adder circuitry"):
+// the 12-bit sums stay in the chip; the carries go to the AG (the VI's are the ones wired).
+inline void add_fractions(std::array<std::uint16_t, 3>& frac, const std::array<std::uint16_t, 3>& increment,
+                          std::array<std::uint8_t, 3>& carries) {
+  for (std::size_t a = 0; a < 3; ++a) {
+    const std::uint32_t sum = static_cast<std::uint32_t>(frac[a]) + increment[a];
+    carries[a] = static_cast<std::uint8_t>(sum >> kCoordFracBits);
+    frac[a] = static_cast<std::uint16_t>(sum & kFracMask);
+  }
+}
 
 }  // namespace div2a::vp

@@ -149,16 +149,11 @@ bool AddressGenerator::sync_stop(std::uint64_t t) const {
 }
 
 IssueDecision AddressGenerator::stage1(std::uint64_t t, bool stop, const std::array<std::uint8_t, 3>& carries) {
-  const bool head = !fifo_.empty();
-  const IssueDecision d = controller_.step(head, head ? fifo_.front().op : Opcode::Reset, stop);
+  const IssueDecision d = read_out(controller_, fifo_, stop, current_);
   Slot& s = slot(t);
   s.cv = d.cv;
   if (!d.cv.valid()) return d;
-  if (d.pop) {
-    current_ = fifo_.front();
-    fifo_.pop();
-    point_ = current_.point_int;
-  }
+  if (d.pop) point_ = current_.point_int;
   if (d.new_point)  // integer parts plus the carries of the VI's fraction adders (3.5, 3.7)
     for (int a = 0; a < 3; ++a)
       point_[static_cast<std::size_t>(a)] = wrap_int(point_[static_cast<std::size_t>(a)] +

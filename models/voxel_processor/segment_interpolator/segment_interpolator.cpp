@@ -17,19 +17,15 @@ std::vector<PinGroup> SegmentInterpolator::pins() const {
 
 
 IssueDecision SegmentInterpolator::stage1(std::uint64_t t, bool sync_stop) {
-  const bool head = !fifo_.empty();
-  const IssueDecision d = controller_.step(head, head ? fifo_.front().op : Opcode::Reset, sync_stop);
+  const IssueDecision d = read_out(controller_, fifo_, sync_stop, current_);
   Slot& s = slot(t);
   s.cv = d.cv;
   if (!d.cv.valid()) return d;
-  if (d.pop) {
-    current_ = fifo_.front();
-    fifo_.pop();
-    frac_ = current_.frac;
+  if (d.pop) frac_ = current_.frac;
+  if (d.new_point) {  // the same fraction adders as the VI (3.6); its carries are not wired
+    std::array<std::uint8_t, 3> unused{};
+    add_fractions(frac_, current_.inc_frac, unused);
   }
-  if (d.new_point)  // the same fraction adders as the VI (3.6); the carries are the VI's to send
-    for (std::size_t a = 0; a < 3; ++a)
-      frac_[a] = static_cast<std::uint16_t>((static_cast<std::uint32_t>(frac_[a]) + current_.inc_frac[a]) & kFracMask);
   const ControlVector::Access acc = d.cv.access();
   if (acc == ControlVector::kVoxelRead || acc == ControlVector::kVoxelWrite) s.w = {0, 0, 0};
   else s.w = frac_;

@@ -41,22 +41,12 @@ bool VoxelInterpolator::hold(std::uint64_t t) const {
 
 IssueDecision VoxelInterpolator::stage1(std::uint64_t t, bool sync_stop, std::array<std::uint8_t, 3>& carries) {
   carries = {0, 0, 0};
-  const bool head = !fifo_.empty();
-  const IssueDecision d = controller_.step(head, head ? fifo_.front().op : Opcode::Reset, sync_stop);
+  const IssueDecision d = read_out(controller_, fifo_, sync_stop, current_);
   Slot& s = slot(t);
   s.cv = d.cv;
   if (!d.cv.valid()) return d;
-  if (d.pop) {
-    current_ = fifo_.front();
-    fifo_.pop();
-    frac_ = current_.frac;
-  }
-  if (d.new_point)  // the fraction adders: the sum's 12 bits stay here, the carry goes to the AG
-    for (std::size_t a = 0; a < 3; ++a) {
-      const std::uint32_t sum = static_cast<std::uint32_t>(frac_[a]) + current_.inc_frac[a];
-      carries[a] = static_cast<std::uint8_t>(sum >> kCoordFracBits);
-      frac_[a] = static_cast<std::uint16_t>(sum & kFracMask);
-    }
+  if (d.pop) frac_ = current_.frac;
+  if (d.new_point) add_fractions(frac_, current_.inc_frac, carries);  // the carries go to the AG
   const ControlVector::Access acc = d.cv.access();
   if (acc == ControlVector::kVoxelRead || acc == ControlVector::kVoxelWrite) s.w = {0, 0, 0};
   else s.w = frac_;
