@@ -18,8 +18,7 @@ Div2aMachine::Div2aMachine(sc_core::sc_module_name name, const MachineParams& pa
       params_(params),
       geometry_(make_geometry(params.memory)),
       bus_(params.bus),
-      frame_(params.render.view.width, params.render.view.height),
-      written_(static_cast<std::size_t>(params.render.view.width) * params.render.view.height, 0) {
+      central_processor_("central_processor", params.render.view.width, params.render.view.height) {
   if (params.link.buffer_messages < 1 || params.link.buffer_messages > 1 << 20)
     throw ConfigError("link.buffer_messages", "must be from 1 to 1048576 (got " + std::to_string(params.link.buffer_messages) + ")");
   if (!(params.link.bytes_per_second > 0) || !(params.link.latency_ns >= 0))
@@ -45,7 +44,7 @@ Div2aMachine::Div2aMachine(sc_core::sc_module_name name, const MachineParams& pa
   stats_.broadcast_time = sc_core::sc_time(words / params.bus.clock_mhz, sc_core::SC_US);
   const sc_core::sc_time stores(static_cast<double>(stats_.load_cycles) * params.vp_clock_period_ns, sc_core::SC_NS);
   stats_.load_time = stats_.broadcast_time > stores ? stats_.broadcast_time : stores;
-  stats_.pixels = written_.size();
+  stats_.pixels = central_processor_.pixels();
 }
 
 void Div2aMachine::route(int from, RayMessage m) {
@@ -70,16 +69,7 @@ void Div2aMachine::release_link(const RayMessage& m) {
 }
 
 void Div2aMachine::final_value(int, const RayMessage& m) {
-  const sc_core::sc_time arrival = bus_.transfer(kFinalValueBytes, sc_core::sc_time_stamp());
-  if (arrival > stats_.frame_time) stats_.frame_time = arrival;
-  if (written_[m.pixel]++) ++stats_.pixels_written_twice;
-  float* px = frame_.pixel(static_cast<int>(m.pixel % static_cast<std::uint32_t>(frame_.width)),
-                           static_cast<int>(m.pixel / static_cast<std::uint32_t>(frame_.width)));
-  px[0] = m.state.r;
-  px[1] = m.state.g;
-  px[2] = m.state.b;
-  px[3] = m.state.a;
-  ++stats_.rays_finished;
+  central_processor_.frame_buffer_write(m, bus_.transfer(kFinalValueBytes, sc_core::sc_time_stamp()));
 }
 
 Image Div2aMachine::render_frame() {
@@ -101,7 +91,10 @@ Image Div2aMachine::render_frame() {
     stats_.messages += ip->stats().messages_sent;
     stats_.messages_received += ip->stats().messages_received;
   }
-  return frame_;
+  stats_.rays_finished = central_processor_.finals();
+  stats_.pixels_written_twice = central_processor_.written_twice();
+  stats_.frame_time = central_processor_.last_write();
+  return central_processor_.frame();
 }
 
 }  // namespace div2a::machine

@@ -27,6 +27,37 @@ struct FrameStats {
   std::vector<std::uint64_t> vp_hold_cycles;            // per processor: cycles held by a full result FIFO
 };
 
+// The central processor (2.3): its frame buffer unit assembles the final values of the rays,
+// which arrive over the central bus, into the image.
+class CentralProcessor : public sc_core::sc_module {
+ public:
+  CentralProcessor(sc_core::sc_module_name name, int width, int height)
+      : sc_core::sc_module(name), frame_(width, height), written_(static_cast<std::size_t>(width) * height, 0) {}
+  // A final value that arrived at `when`; a pixel written twice is counted, not hidden.
+  void frame_buffer_write(const RayMessage& m, const sc_core::sc_time& when) {
+    if (when > last_write_) last_write_ = when;
+    if (written_[m.pixel]++) ++written_twice_;
+    float* px = frame_.pixel(static_cast<int>(m.pixel % static_cast<std::uint32_t>(frame_.width)),
+                             static_cast<int>(m.pixel / static_cast<std::uint32_t>(frame_.width)));
+    px[0] = m.state.r;
+    px[1] = m.state.g;
+    px[2] = m.state.b;
+    px[3] = m.state.a;
+    ++finals_;
+  }
+  const Image& frame() const { return frame_; }
+  std::uint64_t pixels() const { return written_.size(); }
+  std::uint64_t finals() const { return finals_; }
+  std::uint64_t written_twice() const { return written_twice_; }
+  sc_core::sc_time last_write() const { return last_write_; }
+
+ private:
+  Image frame_;
+  std::vector<std::uint8_t> written_;
+  std::uint64_t finals_ = 0, written_twice_ = 0;
+  sc_core::sc_time last_write_ = sc_core::SC_ZERO_TIME;
+};
+
 class Div2aMachine : public sc_core::sc_module {
  public:
   Div2aMachine(sc_core::sc_module_name name, const MachineParams& params, const Volume& volume);
@@ -56,8 +87,7 @@ class Div2aMachine : public sc_core::sc_module {
   std::vector<std::unique_ptr<ImageProcessor>> ips_;
   std::vector<RingLink> links_;  // link i joins P_i and P_(i+1)
   CentralBus bus_;
-  Image frame_;
-  std::vector<std::uint8_t> written_;
+  CentralProcessor central_processor_;
   FrameStats stats_;
 };
 

@@ -21,30 +21,44 @@ std::uint32_t coord_bits(FixedCoord c) { return static_cast<std::uint32_t>(c) & 
 
 ImageProcessor::ImageProcessor(sc_core::sc_module_name name, int index, const MachineParams& params, Div2aMachine& m)
     : sc_core::sc_module(name),
-      iSocketP0("iSocketP0"),
-      iSocketP1("iSocketP1"),
       voxel_processor("voxel_processor", vp_params(params, index)),
-      index_(index),
-      params_(params),
-      machine_(m) {
-  port_access_time_ = sc_core::sc_time(params.dsp.cycle_ns * params.dsp.port_access_cycles, sc_core::SC_NS);
-  iSocketP0.bind(voxel_processor.tSocketP0);
-  iSocketP1.bind(voxel_processor.tSocketP1);
-  tlm_utils::tlm_quantumkeeper::set_global_quantum(sc_core::sc_time(1, sc_core::SC_US));
-  qk_.reset();
-  SC_THREAD(rtp_main);
-  SC_THREAD(iop_from_left);
-  SC_THREAD(iop_from_right);
+      ray_tracing_processor_("ray_tracing_processor", index, params, m, stats_),
+      io_processor_("io_processor", index, m, ray_tracing_processor_, stats_) {
+  ray_tracing_processor_.iSocketP0.bind(voxel_processor.tSocketP0);
+  ray_tracing_processor_.iSocketP1.bind(voxel_processor.tSocketP1);
+  ray_tracing_processor_.on_start = [this] { voxel_processor.align_clock_to_now(); };
 }
 
-void ImageProcessor::work(int cycles) {
+RayTracingProcessor::RayTracingProcessor(sc_core::sc_module_name name, int index, const MachineParams& params,
+                                         Div2aMachine& m, ImageProcessorStats& stats)
+    : sc_core::sc_module(name),
+      iSocketP0("iSocketP0"),
+      iSocketP1("iSocketP1"),
+      index_(index),
+      params_(params),
+      machine_(m),
+      stats_(stats) {
+  port_access_time_ = sc_core::sc_time(params.dsp.cycle_ns * params.dsp.port_access_cycles, sc_core::SC_NS);
+  tlm_utils::tlm_quantumkeeper::set_global_quantum(sc_core::sc_time(1, sc_core::SC_US));
+  qk_.reset();
+  SC_THREAD(run);
+}
+
+IOProcessor::IOProcessor(sc_core::sc_module_name name, int index, Div2aMachine& machine, RayTracingProcessor& rtp,
+                         ImageProcessorStats& stats)
+    : sc_core::sc_module(name), index_(index), machine_(machine), rtp_(rtp), stats_(stats) {
+  SC_THREAD(from_left);
+  SC_THREAD(from_right);
+}
+
+void RayTracingProcessor::work(int cycles) {
   const sc_core::sc_time t =
       cycles == params_.dsp.port_access_cycles ? port_access_time_ : sc_core::sc_time(params_.dsp.cycle_ns * cycles, sc_core::SC_NS);
   qk_.inc(t);
   stats_.dsp_busy += t;
 }
 
-std::uint32_t ImageProcessor::access(bool write, std::uint32_t address, std::uint32_t data) {
+std::uint32_t RayTracingProcessor::access(bool write, std::uint32_t address, std::uint32_t data) {
   tlm::tlm_generic_payload t;
   t.set_command(write ? tlm::TLM_WRITE_COMMAND : tlm::TLM_READ_COMMAND);
   t.set_address(address);
@@ -64,7 +78,7 @@ std::uint32_t ImageProcessor::access(bool write, std::uint32_t address, std::uin
   return data;
 }
 
-void ImageProcessor::issue(Opcode op, const FixedPoint3& p, const FixedPoint3& d, std::uint32_t data) {
+void RayTracingProcessor::issue(Opcode op, const FixedPoint3& p, const FixedPoint3& d, std::uint32_t data) {
   access(true, regs::kX, coord_bits(p.x));
   access(true, regs::kY, coord_bits(p.y));
   access(true, regs::kZ, coord_bits(p.z));
@@ -75,7 +89,7 @@ void ImageProcessor::issue(Opcode op, const FixedPoint3& p, const FixedPoint3& d
   access(true, regs::kOpcode, static_cast<std::uint32_t>(op));
 }
 
-ResultRecord ImageProcessor::wait_record(bool flags_only) {
+ResultRecord RayTracingProcessor::wait_record(bool flags_only) {
   std::uint32_t v;
   while (!((v = access(false, regs::kResultValue, 0)) & regs::kResultValidBit))
     stats_.dsp_polling += port_access_time_;
@@ -103,14 +117,14 @@ ResultRecord ImageProcessor::wait_record(bool flags_only) {
   return r;
 }
 
-void ImageProcessor::send(RayMessage m) {
+void RayTracingProcessor::send(RayMessage m) {
   work(params_.dsp.message_cycles);
   qk_.sync();  // messages leave at the DSP's own time
   ++stats_.messages_sent;
   machine_.route(index_, m);
 }
 
-void ImageProcessor::forward_or_finish(RayMessage m, const FixedPoint3& next) {
+void RayTracingProcessor::forward_or_finish(RayMessage m, const FixedPoint3& next) {
   if (!render::inside_cube(next, params_.memory.clen)) {  // the ray leaves the volume: done
     qk_.sync();
     machine_.final_value(index_, m);
@@ -122,7 +136,7 @@ void ImageProcessor::forward_or_finish(RayMessage m, const FixedPoint3& next) {
   send(m);
 }
 
-void ImageProcessor::segment(RayMessage m) {
+void RayTracingProcessor::segment(RayMessage m) {
   ++stats_.segments;
   render::RayState& st = m.state;
   FixedPoint3 p = m.first;
@@ -157,8 +171,8 @@ void ImageProcessor::segment(RayMessage m) {
   }
 }
 
-void ImageProcessor::rtp_main() {
-  voxel_processor.align_clock_to_now();
+void RayTracingProcessor::run() {
+  if (on_start) on_start();
   // Load the segment lookup table and the previewing threshold.
   for (int s = 0; s < kSegmentCount; ++s) {
     const LutEntry& e = params_.render.lut[static_cast<std::size_t>(s)];
@@ -202,7 +216,7 @@ void ImageProcessor::rtp_main() {
   }
 }
 
-void ImageProcessor::iop_main(int direction) {
+void IOProcessor::run(int direction) {
   auto& pending = pending_[static_cast<std::size_t>(direction)];
   for (;;) {
     sc_core::wait(arrival_event_[static_cast<std::size_t>(direction)].default_event());
@@ -214,9 +228,7 @@ void ImageProcessor::iop_main(int direction) {
       if (m.destination == index_) {  // for this processor: into the ray tracing processor's memory
         ++stats_.messages_received;
         machine_.release_link(m);
-        inbox_.push_back(m);
-        stats_.inbox_peak = std::max<std::uint64_t>(stats_.inbox_peak, inbox_.size());
-        inbox_event_.notify(sc_core::SC_ZERO_TIME);
+        rtp_.deliver(m);
       } else {  // store and forward, further along the same direction, once there is room
         ++stats_.messages_forwarded;
         RayMessage out = m;

@@ -1,10 +1,12 @@
-// An image processor (paper figure 2.3): the ray tracing processor (the C40's software as a
-// SystemC process), the I/O processor (ring routing) and the voxel processor, which the ray
-// tracing processor drives only through its ports P0 and P1.
+// An image processor (paper figure 2.3) and its parts: the ray tracing processor (the C40's
+// software as a SystemC process), the I/O processor (ring routing) and the voxel processor, which
+// the ray tracing processor drives only through its ports P0 and P1.
 #pragma once
 
-#include <cstdint>
+#include <algorithm>
 #include <array>
+#include <cstdint>
+#include <functional>
 #include <deque>
 #include <map>
 #include <memory>
@@ -23,40 +25,35 @@ namespace div2a::machine {
 
 class Div2aMachine;
 
-class ImageProcessor : public sc_core::sc_module {
+// What one image processor did in a frame (its three parts write into it).
+struct ImageProcessorStats {
+  std::uint64_t rays_started = 0, segments = 0, records = 0, messages_sent = 0, messages_forwarded = 0;
+  std::uint64_t messages_received = 0;
+  std::uint64_t inbox_peak = 0;  // ray messages waiting in the ray tracing processor's memory
+  sc_core::sc_time dsp_polling = sc_core::SC_ZERO_TIME;  // of dsp_busy: polls of an empty FIFO
+  std::uint64_t finals = 0, searches = 0, traces = 0;
+  sc_core::sc_time dsp_busy = sc_core::SC_ZERO_TIME;
+};
+
+// The ray tracing processor (2.3): the TMS320C40's software as a SystemC process. It initiates
+// rays, previews with search, shades with trace1, composites, and sends ray messages and final
+// values; it reaches its voxel processor only through the ports P0 and P1.
+class RayTracingProcessor : public sc_core::sc_module {
  public:
-  SC_HAS_PROCESS(ImageProcessor);
-  ImageProcessor(sc_core::sc_module_name name, int index, const MachineParams& params, Div2aMachine& machine);
-
-  tlm_utils::simple_initiator_socket<ImageProcessor> iSocketP0, iSocketP1;
-  vp::VoxelProcessor voxel_processor;
-
-  // The I/O processor: a message for this ring stop arrives at `when`.
-  // Each ring direction has its own receiving side, so that a forward waiting for room in one
-  // direction does not hold up the other (2.3: both directions at once).
-  void arrive(const RayMessage& m, const sc_core::sc_time& delay) {
-    const std::size_t d = static_cast<std::size_t>(m.arrived_direction);
-    pending_[d].emplace(sc_core::sc_time_stamp() + delay, m);
-    arrival_event_[d].notify(delay);
+  SC_HAS_PROCESS(RayTracingProcessor);
+  RayTracingProcessor(sc_core::sc_module_name name, int index, const MachineParams& params, Div2aMachine& machine,
+                      ImageProcessorStats& stats);
+  tlm_utils::simple_initiator_socket<RayTracingProcessor> iSocketP0, iSocketP1;
+  // A ray message for this processor, delivered by its I/O processor into the DSP's memory.
+  void deliver(const RayMessage& m) {
+    inbox_.push_back(m);
+    stats_.inbox_peak = std::max<std::uint64_t>(stats_.inbox_peak, inbox_.size());
+    inbox_event_.notify(sc_core::SC_ZERO_TIME);
   }
-
-  struct Stats {
-    std::uint64_t rays_started = 0, segments = 0, records = 0, messages_sent = 0, messages_forwarded = 0;
-    std::uint64_t messages_received = 0;
-    std::uint64_t inbox_peak = 0;  // ray messages waiting in the ray tracing processor's memory
-    sc_core::sc_time dsp_polling = sc_core::SC_ZERO_TIME;  // of dsp_busy: polls of an empty FIFO
-    std::uint64_t finals = 0, searches = 0, traces = 0;
-    sc_core::sc_time dsp_busy = sc_core::SC_ZERO_TIME;
-  };
-  const Stats& stats() const { return stats_; }
-  ImageProcessor(const ImageProcessor&) = delete;
-  ImageProcessor& operator=(const ImageProcessor&) = delete;
+  std::function<void()> on_start;  // called at the thread's start (the voxel processor's clock alignment)
 
  private:
-  void rtp_main();
-  void iop_main(int direction);
-  void iop_from_left() { iop_main(0); }   // messages travelling towards higher numbers
-  void iop_from_right() { iop_main(1); }
+  void run();
   void segment(RayMessage m);
   void forward_or_finish(RayMessage m, const FixedPoint3& next);
   void send(RayMessage m);
@@ -69,13 +66,55 @@ class ImageProcessor : public sc_core::sc_module {
   int index_;
   MachineParams params_;
   Div2aMachine& machine_;
+  ImageProcessorStats& stats_;
   tlm_utils::tlm_quantumkeeper qk_;
   sc_core::sc_time port_access_time_;  // one register access of the DSP (computed once)
-  std::array<std::multimap<sc_core::sc_time, RayMessage>, 2> pending_;  // on their way to this IOP
-  std::array<sc_core::sc_event_queue, 2> arrival_event_;
-  std::deque<RayMessage> inbox_;                        // ray messages for this RTP
+  std::deque<RayMessage> inbox_;       // ray messages for this processor
   sc_core::sc_event inbox_event_;
+};
+
+// The I/O processor (2.3): ring communication. One process per incoming direction, so that a
+// forward waiting for room in one direction does not hold up the other (both directions at once).
+class IOProcessor : public sc_core::sc_module {
+ public:
+  SC_HAS_PROCESS(IOProcessor);
+  IOProcessor(sc_core::sc_module_name name, int index, Div2aMachine& machine, RayTracingProcessor& rtp,
+              ImageProcessorStats& stats);
+  // A message for this ring stop arrives after `delay`.
+  void arrive(const RayMessage& m, const sc_core::sc_time& delay) {
+    const std::size_t d = static_cast<std::size_t>(m.arrived_direction);
+    pending_[d].emplace(sc_core::sc_time_stamp() + delay, m);
+    arrival_event_[d].notify(delay);
+  }
+
+ private:
+  void run(int direction);
+  void from_left() { run(0); }   // messages travelling towards higher numbers
+  void from_right() { run(1); }
+  int index_;
+  Div2aMachine& machine_;
+  RayTracingProcessor& rtp_;
+  ImageProcessorStats& stats_;
+  std::array<std::multimap<sc_core::sc_time, RayMessage>, 2> pending_;  // on their way here
+  std::array<sc_core::sc_event_queue, 2> arrival_event_;
+};
+
+// An image processor (figure 2.3): ray tracing processor, I/O processor and voxel processor.
+class ImageProcessor : public sc_core::sc_module {
+ public:
+  using Stats = ImageProcessorStats;
+  ImageProcessor(sc_core::sc_module_name name, int index, const MachineParams& params, Div2aMachine& machine);
+  ImageProcessor(const ImageProcessor&) = delete;
+  ImageProcessor& operator=(const ImageProcessor&) = delete;
+
+  vp::VoxelProcessor voxel_processor;
+  void arrive(const RayMessage& m, const sc_core::sc_time& delay) { io_processor_.arrive(m, delay); }
+  const Stats& stats() const { return stats_; }
+
+ private:
   Stats stats_;
+  RayTracingProcessor ray_tracing_processor_;
+  IOProcessor io_processor_;
 };
 
 }  // namespace div2a::machine
