@@ -74,10 +74,41 @@ TEST_CASE("ring link and central bus timing: bandwidth, latency, queueing", "[ma
   CHECK(link.send(0, machine::kRayMessageBytes, t0) == t0 + sc_core::sc_time(4900, sc_core::SC_NS));
   CHECK(link.send(1, machine::kRayMessageBytes, t0) == t0 + sc_core::sc_time(2500, sc_core::SC_NS));
   CHECK(link.direction(0).queued_time == sc_core::sc_time(2400, sc_core::SC_NS));
-  machine::CentralBus bus(machine::BusParams{});  // 4 bytes at 25 MHz
-  // 20 bytes are 5 words: 200 ns; a second transfer queues behind the first.
-  CHECK(bus.transfer(machine::kFinalValueBytes, t0) == t0 + sc_core::sc_time(200, sc_core::SC_NS));
-  CHECK(bus.transfer(machine::kFinalValueBytes, t0) == t0 + sc_core::sc_time(400, sc_core::SC_NS));
+  // The bus: 20 bytes are 5 words of 4 bytes at 25 MHz: 200 ns.
+  CHECK(machine::CentralBus::transfer_time(machine::BusParams{}, machine::kFinalValueBytes) ==
+        sc_core::sc_time(200, sc_core::SC_NS));
+}
+
+TEST_CASE("central bus arbitration: first come, round robin, fixed priority", "[machine]") {
+  using machine::Arbitration;
+  for (Arbitration a : {Arbitration::FirstComeFirstServed, Arbitration::RoundRobin, Arbitration::FixedPriority}) {
+    vptest::fresh_simcontext();
+    machine::BusParams bp;
+    bp.arbitration = a;
+    std::vector<std::pair<std::uint32_t, sc_core::sc_time>> order;
+    machine::CentralBus bus("bus", bp, 4, [&](const machine::RayMessage& m, const sc_core::sc_time& t) {
+      order.emplace_back(m.pixel, t);
+    });
+    vptest::ThreadRunner r("r", [&] {
+      machine::RayMessage m;
+      m.pixel = 30;  // processor 3 asks first, then 1, then 2, all while the bus is free
+      bus.request(3, m);
+      m.pixel = 10;
+      bus.request(1, m);
+      m.pixel = 20;
+      bus.request(2, m);
+      m.pixel = 31;
+      bus.request(3, m);
+    });
+    sc_core::sc_start();
+    REQUIRE(order.size() == 4);
+    std::vector<std::uint32_t> pixels;
+    for (const auto& o : order) pixels.push_back(o.first);
+    if (a == Arbitration::FirstComeFirstServed) CHECK(pixels == std::vector<std::uint32_t>{30, 10, 20, 31});
+    if (a == Arbitration::FixedPriority) CHECK(pixels == std::vector<std::uint32_t>{10, 20, 30, 31});
+    if (a == Arbitration::RoundRobin) CHECK(pixels == std::vector<std::uint32_t>{10, 20, 30, 31});
+    CHECK(order.back().second == sc_core::sc_time(800, sc_core::SC_NS));  // four transfers of 200 ns
+  }
 }
 
 TEST_CASE("machine parameters out of range are refused with the key", "[machine]") {

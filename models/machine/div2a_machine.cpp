@@ -17,7 +17,8 @@ Div2aMachine::Div2aMachine(sc_core::sc_module_name name, const MachineParams& pa
     : sc_core::sc_module(name),
       params_(params),
       geometry_(make_geometry(params.memory)),
-      bus_(params.bus),
+      bus_("central_bus", params.bus, make_geometry(params.memory).p,
+           [this](const RayMessage& m, const sc_core::sc_time& when) { central_processor_.frame_buffer_write(m, when); }),
       central_processor_("central_processor", params.render.view.width, params.render.view.height) {
   if (params.link.buffer_messages < 1 || params.link.buffer_messages > 1 << 20)
     throw ConfigError("link.buffer_messages", "must be from 1 to 1048576 (got " + std::to_string(params.link.buffer_messages) + ")");
@@ -68,9 +69,7 @@ void Div2aMachine::release_link(const RayMessage& m) {
   if (m.arrived_on_link >= 0) links_[static_cast<std::size_t>(m.arrived_on_link)].release(m.arrived_direction);
 }
 
-void Div2aMachine::final_value(int, const RayMessage& m) {
-  central_processor_.frame_buffer_write(m, bus_.transfer(kFinalValueBytes, sc_core::sc_time_stamp()));
-}
+void Div2aMachine::final_value(int from, const RayMessage& m) { bus_.request(from, m); }
 
 Image Div2aMachine::render_frame() {
   std::vector<std::uint64_t> busy0, hold0;

@@ -26,10 +26,12 @@ struct LinkParams {
   int buffer_messages = 16;  // ray messages the receiving I/O processor can hold per direction
 };
 
-// The central bus: shared by all image processors, first come first served.
+// The central bus: shared by all image processors; who goes next when several wait.
+enum class Arbitration { FirstComeFirstServed, RoundRobin, FixedPriority /* lower number first */ };
 struct BusParams {
   int width_bytes = 4;
   double clock_mhz = 25.0;
+  Arbitration arbitration = Arbitration::FirstComeFirstServed;
 };
 
 struct MachineParams {

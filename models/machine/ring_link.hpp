@@ -5,6 +5,9 @@
 
 #include <array>
 #include <cstdint>
+#include <deque>
+#include <functional>
+#include <vector>
 
 #include <systemc>
 
@@ -75,25 +78,71 @@ class RingLink {
   std::array<Direction, 2> dir_{};
 };
 
-// The central bus (paper 2.3): shared, first come first served.
-class CentralBus {
+// The central bus (paper 2.3): shared by the image processors, which post final values to the
+// frame buffer unit. An arbiter process grants the bus to one waiting processor at a time, by
+// the configured policy; a transfer takes ceil(bytes / width) bus clocks.
+class CentralBus : public sc_core::sc_module {
  public:
-  explicit CentralBus(const BusParams& p) : params_(p) {}
-  sc_core::sc_time transfer(int bytes, const sc_core::sc_time& now) {
-    const sc_core::sc_time start = now > busy_until_ ? now : busy_until_;
-    const int words = (bytes + params_.width_bytes - 1) / params_.width_bytes;
-    const sc_core::sc_time t(words / params_.clock_mhz, sc_core::SC_US);
-    busy_until_ = start + t;
-    busy_time_ += t;
-    ++transfers_;
-    return busy_until_;
+  SC_HAS_PROCESS(CentralBus);
+  using Deliver = std::function<void(const RayMessage&, const sc_core::sc_time&)>;
+  CentralBus(sc_core::sc_module_name name, const BusParams& p, int masters, Deliver deliver)
+      : sc_core::sc_module(name), params_(p), queues_(static_cast<std::size_t>(masters)), deliver_(std::move(deliver)),
+        last_(masters - 1) {
+    SC_THREAD(arbiter);
+  }
+  static sc_core::sc_time transfer_time(const BusParams& p, int bytes) {
+    const int words = (bytes + p.width_bytes - 1) / p.width_bytes;
+    return sc_core::sc_time(words / p.clock_mhz, sc_core::SC_US);
+  }
+  void request(int master, const RayMessage& m) {
+    queues_[static_cast<std::size_t>(master)].push_back(Request{sc_core::sc_time_stamp(), seq_++, m});
+    requested_.notify(sc_core::SC_ZERO_TIME);
   }
   sc_core::sc_time busy_time() const { return busy_time_; }
   std::uint64_t transfers() const { return transfers_; }
 
  private:
+  struct Request {
+    sc_core::sc_time when;
+    std::uint64_t seq;
+    RayMessage message;
+  };
+  int pick() const {
+    const int n = static_cast<int>(queues_.size());
+    int best = -1;
+    for (int k = 0; k < n; ++k) {
+      const int i = params_.arbitration == Arbitration::RoundRobin ? (last_ + 1 + k) % n : k;
+      if (queues_[static_cast<std::size_t>(i)].empty()) continue;
+      if (params_.arbitration != Arbitration::FirstComeFirstServed) return i;
+      if (best < 0 || queues_[static_cast<std::size_t>(i)].front().seq < queues_[static_cast<std::size_t>(best)].front().seq)
+        best = i;
+    }
+    return best;
+  }
+  void arbiter() {
+    for (;;) {
+      const int i = pick();
+      if (i < 0) {
+        sc_core::wait(requested_);
+        continue;
+      }
+      const Request r = queues_[static_cast<std::size_t>(i)].front();
+      queues_[static_cast<std::size_t>(i)].pop_front();
+      last_ = i;
+      const sc_core::sc_time t = transfer_time(params_, kFinalValueBytes);
+      sc_core::wait(t);
+      busy_time_ += t;
+      ++transfers_;
+      deliver_(r.message, sc_core::sc_time_stamp());
+    }
+  }
   BusParams params_;
-  sc_core::sc_time busy_until_ = sc_core::SC_ZERO_TIME, busy_time_ = sc_core::SC_ZERO_TIME;
+  std::vector<std::deque<Request>> queues_;
+  Deliver deliver_;
+  int last_;
+  std::uint64_t seq_ = 0;
+  sc_core::sc_event requested_;
+  sc_core::sc_time busy_time_ = sc_core::SC_ZERO_TIME;
   std::uint64_t transfers_ = 0;
 };
 
