@@ -94,9 +94,15 @@ add_library(div2a_machine
 target_link_libraries(div2a_machine PUBLIC div2a_voxel_processor div2a_rendering)
 target_compile_options(div2a_machine PRIVATE ${DIV2A_WARNINGS})
 
+# Scenario files (JSON, nlohmann-json3-dev).
+find_package(nlohmann_json 3 CONFIG REQUIRED)
+add_library(div2a_scenario models/scenario/scenario.cpp)
+target_link_libraries(div2a_scenario PUBLIC div2a_machine nlohmann_json::nlohmann_json)
+target_compile_options(div2a_scenario PRIVATE ${DIV2A_WARNINGS})
+
 # ---- The div2a command (main job) ----
 add_executable(div2a models/cli/div2a.cpp models/common/systemc_main.cpp)
-target_link_libraries(div2a PRIVATE div2a_golden div2a_golden_renderer div2a_machine div2a_output div2a_voxel_processor div2a_volume)
+target_link_libraries(div2a PRIVATE div2a_golden div2a_golden_renderer div2a_machine div2a_scenario div2a_output div2a_voxel_processor div2a_volume)
 target_compile_options(div2a PRIVATE ${DIV2A_WARNINGS})
 
 # ---- Benchmarks: separate targets, never registered with CTest ----
@@ -139,9 +145,11 @@ if(DIV2A_BUILD_TESTS)
     testbench/test_clocking.cpp
     testbench/test_golden_renderer.cpp
     testbench/test_machine.cpp
-    testbench/test_volume_files.cpp)
+    testbench/test_volume_files.cpp
+    testbench/test_scenario.cpp)
   target_include_directories(div2a_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(div2a_tests PRIVATE div2a_golden div2a_golden_renderer div2a_output div2a_machine div2a_voxel_processor div2a_volume Catch2::Catch2
+  target_compile_definitions(div2a_tests PRIVATE DIV2A_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  target_link_libraries(div2a_tests PRIVATE div2a_golden div2a_golden_renderer div2a_output div2a_machine div2a_scenario div2a_voxel_processor div2a_volume Catch2::Catch2
                         PkgConfig::SYSTEMC Threads::Threads)
   target_compile_options(div2a_tests PRIVATE ${DIV2A_WARNINGS})
   if(DIV2A_SANITIZE)
@@ -156,6 +164,9 @@ if(DIV2A_BUILD_TESTS)
   add_test(NAME cli.rejects_bad_input
            COMMAND ${CMAKE_COMMAND} -E env bash ${CMAKE_CURRENT_SOURCE_DIR}/testbench/cli_bad_input.sh $<TARGET_FILE:div2a>)
   add_test(NAME cli.voxel_processor_check COMMAND div2a --vp-check --clen 64 --p 4 --ilv 1 --rays 64)
+  add_test(NAME cli.scenario_validate COMMAND div2a validate ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/paper_machine.json)
+  add_test(NAME cli.scenario_run COMMAND div2a run ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/small_test.json
+           --set view.pixels=24 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_scenario)
   add_test(NAME cli.frame COMMAND div2a --clen 64 --p 4 --ilv 2 --pixels 32 --perspective
            --out ${CMAKE_CURRENT_BINARY_DIR}/cli_frame)
 endif()

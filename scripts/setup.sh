@@ -3,7 +3,7 @@
 # Packages: build tools, SystemC 2.3.4, GLM, OpenEXR 3, libpng, Catch2 v2, zlib, and Debian's python3 with
 # numpy and matplotlib for the plot scripts, GTKWave (vcd2fst checks the waveforms the tests write).
 set -euo pipefail
-packages=(cmake g++ make pkg-config libsystemc-dev libglm-dev libopenexr-dev libpng-dev catch2 zlib1g-dev
+packages=(cmake g++ make pkg-config libsystemc-dev libglm-dev libopenexr-dev libpng-dev nlohmann-json3-dev catch2 zlib1g-dev
           python3 python3-numpy python3-matplotlib gtkwave)
 missing=()
 for p in "${packages[@]}"; do

@@ -22,6 +22,7 @@
 #include "golden/golden_renderer.hpp"
 #include "machine/div2a_machine.hpp"
 #include "output/image_io.hpp"
+#include "scenario/scenario.hpp"
 #include "timing/memory_path.hpp"
 #include "voxel_processor/driver.hpp"
 #include "voxel_processor/voxel_processor.hpp"
@@ -75,6 +76,7 @@ void print_help() {
       "       div2a --nifti FILE [--labels FILE] [--remap-labels] ... (a real volume; clen follows from it)\n"
       "       div2a --vp-check [--clen N] [--p P] [--ilv I] [--proc K] [--rays R] [--seed S] [--vcd FILE]\n"
       "       div2a --clocking [--sram-ns N]\n"
+      "       div2a run SCENARIO.json [--set key.path=value]... [--out PREFIX]; div2a validate SCENARIO.json\n"
       "Renders one frame of the DIV2A machine (default: the paper's 256^3, p 16, 256^2 pixels on the\n"
       "head phantom), checks it bit for bit against the golden renderer, writes PREFIX.exr, .png and\n"
       "_stats.json (default results/frame) and prints the headline numbers.\n"
@@ -162,11 +164,11 @@ void print_clocking(double sram_ns) {
   }
 }
 
-Volume generated_volume(const Options& o, int clen) {
-  if (o.volume == "sphere") return make_sphere_volume(clen);
-  if (o.volume == "smooth") return make_smooth_volume(clen, o.seed);
-  if (o.volume == "random") return make_random_volume(clen, o.seed);
-  if (o.volume == "marschner-lobb") return make_marschner_lobb(clen);
+Volume generated_volume(const scenario::VolumeSpec& v, int clen) {
+  if (v.kind == "sphere") return make_sphere_volume(clen);
+  if (v.kind == "smooth") return make_smooth_volume(clen, v.seed);
+  if (v.kind == "random") return make_random_volume(clen, v.seed);
+  if (v.kind == "marschner-lobb") return make_marschner_lobb(clen);
   return make_head_phantom(clen);
 }
 
@@ -184,22 +186,17 @@ void write_text_file(const std::string& path, const std::string& text) {
   }
 }
 
-// One frame of the machine against the golden renderer, written out with its headline numbers.
-int run_frame(const Options& o) {
-  // A volume from files fixes clen; read it first, so that a bad file fails at once.
-  Volume from_file;
-  if (!o.nifti.empty()) {
-    const Samples v = read_nifti(o.nifti);
-    if (o.labels.empty()) {
-      from_file = make_volume(o.nifti, v);
-    } else {
-      const Samples l = read_nifti(o.labels);
-      from_file = make_volume(o.nifti, v, &l, o.labels, o.remap_labels);
-    }
-  }
-  machine::MachineParams mp;
+// The command line's flags as a scenario (the same parameters a scenario file sets).
+scenario::Scenario from_options(const Options& o) {
+  scenario::Scenario sc;
+  sc.volume.kind = o.nifti.empty() ? o.volume : "nifti";
+  sc.volume.clen = o.config.clen;
+  sc.volume.file = o.nifti;
+  sc.volume.labels = o.labels;
+  sc.volume.remap_labels = o.remap_labels;
+  sc.volume.seed = o.seed;
+  machine::MachineParams& mp = sc.machine;
   mp.memory = o.config;
-  if (!o.nifti.empty()) mp.memory.clen = from_file.clen;
   mp.render.view.width = mp.render.view.height = o.pixels;
   mp.render.view.perspective = o.perspective;
   mp.render.previewing = o.previewing;
@@ -207,18 +204,38 @@ int run_frame(const Options& o) {
   if (o.threshold_given) mp.render.threshold = o.threshold;
   mp.render.lut = render::default_lut();
   if (o.volume == "marschner-lobb") mp.render.lut[1] = LutEntry{220, 200, 120, 40, 120};
+  return sc;
+}
+
+// One frame of the machine against the golden renderer, written out with its headline numbers.
+int run_frame(const scenario::Scenario& sc, const std::string& out) {
+  const scenario::VolumeSpec& vs = sc.volume;
+  // A volume from files fixes clen; read it first, so that a bad file fails at once.
+  Volume from_file;
+  if (vs.kind == "nifti") {
+    const Samples v = read_nifti(vs.file);
+    if (vs.labels.empty()) {
+      from_file = make_volume(vs.file, v);
+    } else {
+      const Samples l = read_nifti(vs.labels);
+      from_file = make_volume(vs.file, v, &l, vs.labels, vs.remap_labels);
+    }
+  }
+  machine::MachineParams mp = sc.machine;
+  if (vs.kind == "nifti") mp.memory.clen = from_file.clen;
   const Geometry g = make_geometry(mp.memory);
   // Fail before the long work if the results cannot be written.
-  const std::string::size_type slash = o.out.rfind('/');
-  const std::string dir = slash == std::string::npos ? "." : o.out.substr(0, slash == 0 ? 1 : slash);
+  const std::string::size_type slash = out.rfind('/');
+  const std::string dir = slash == std::string::npos ? "." : out.substr(0, slash == 0 ? 1 : slash);
   if (access(dir.c_str(), W_OK) != 0)
     throw std::runtime_error("--out: the directory " + dir + " does not exist or is not writable");
-  const std::string source = o.nifti.empty() ? o.volume : o.nifti + (o.labels.empty() ? "" : " + " + o.labels);
+  const std::string source = vs.kind != "nifti" ? vs.kind : vs.file + (vs.labels.empty() ? "" : " + " + vs.labels);
+  const int pixels = mp.render.view.width;
   std::printf("DIV2A machine: %d^3 %s, p %d, ilv %d (sclen %d), %dx%d pixels, %s view, previewing %s, early termination %s\n",
-              g.clen, source.c_str(), g.p, g.ilv, g.sclen, o.pixels, o.pixels, o.perspective ? "perspective" : "parallel",
-              o.previewing ? "on" : "off", o.early ? "on" : "off");
+              g.clen, source.c_str(), g.p, g.ilv, g.sclen, pixels, pixels, mp.render.view.perspective ? "perspective" : "parallel",
+              mp.render.previewing ? "on" : "off", mp.render.early_termination ? "on" : "off");
   const auto t0 = std::chrono::steady_clock::now();
-  const Volume volume = o.nifti.empty() ? generated_volume(o, g.clen) : std::move(from_file);
+  const Volume volume = vs.kind != "nifti" ? generated_volume(vs, g.clen) : std::move(from_file);
   golden::RenderStats gs;
   const Image want = golden::render(volume, mp.render, &gs);
   const auto t1 = std::chrono::steady_clock::now();
@@ -266,8 +283,8 @@ int run_frame(const Options& o) {
   std::printf("  wall time: golden %.2f s, machine load %.2f s, machine frame %.2f s\n",
               std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count(),
               std::chrono::duration<double>(t3 - t2).count());
-  write_exr(o.out + ".exr", got);
-  write_png(o.out + ".png", got);
+  write_exr(out + ".exr", got);
+  write_png(out + ".png", got);
   std::string name;  // the volume's name, escaped for JSON
   for (char c : source) {
     if (c == '"' || c == '\\') name.push_back('\\');
@@ -281,18 +298,53 @@ int run_frame(const Options& o) {
                 "  \"rays_started\": %llu, \"rays_finished\": %llu, \"background\": %llu, \"messages\": %llu, \"hops\": %llu,\n"
                 "  \"load_ms\": %.6f, \"broadcast_ms\": %.6f,\n"
                 "  \"bit_identical_to_golden\": %s, \"each_pixel_once\": %s\n}\n",
-                g.clen, g.p, g.ilv, o.pixels, name.c_str(), frame * 1e3, frame > 0 ? 1.0 / frame : 0.0, bound,
+                g.clen, g.p, g.ilv, pixels, name.c_str(), frame * 1e3, frame > 0 ? 1.0 / frame : 0.0, bound,
                 dsp * 1e3, dsp_wait * 1e3, vpt * 1e3, link * 1e3, bus * 1e3, static_cast<unsigned long long>(s.rays_started),
                 static_cast<unsigned long long>(s.rays_finished), static_cast<unsigned long long>(s.background),
                 static_cast<unsigned long long>(s.messages), static_cast<unsigned long long>(s.hops),
                 s.load_time.to_seconds() * 1e3, s.broadcast_time.to_seconds() * 1e3,
                 differ == 0 ? "true" : "false", conserved ? "true" : "false");
-  write_text_file(o.out + "_stats.json", json.data());
-  std::printf("  wrote %s.exr, %s.png, %s_stats.json\n", o.out.c_str(), o.out.c_str(), o.out.c_str());
+  write_text_file(out + "_stats.json", json.data());
+  std::printf("  wrote %s.exr, %s.png, %s_stats.json\n", out.c_str(), out.c_str(), out.c_str());
   return differ == 0 && conserved ? 0 : 1;
 }
 
+// div2a run SCENARIO [--set key=value]... [--out PREFIX]; div2a validate SCENARIO [--set ...].
+int scenario_command(int argc, char** argv) {
+  const std::string cmd = argv[1];
+  if (argc < 3 || std::string(argv[2]) == "--help") {
+    std::printf("usage: div2a %s SCENARIO.json [--set key.path=value]...%s\n", cmd.c_str(),
+                cmd == "run" ? " [--out PREFIX]" : "");
+    std::printf("%s\n", cmd == "run" ? "Renders the scenario's frame on the machine and checks it against the golden renderer."
+                                      : "Checks the scenario (keys, types, ranges, joint rules) without running it.");
+    return argc < 3 ? 2 : 0;
+  }
+  std::vector<std::string> sets;
+  std::string out = "results/frame";
+  for (int i = 3; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (i + 1 >= argc) usage_error(a + ": needs a value (see div2a " + cmd + " --help)");
+    if (a == "--set") sets.push_back(argv[++i]);
+    else if (a == "--out" && cmd == "run") out = argv[++i];
+    else usage_error("unknown option '" + a + "' (see div2a " + cmd + " --help)");
+  }
+  try {
+    const scenario::Scenario sc = scenario::load(argv[2], sets);
+    if (cmd == "validate") {
+      std::printf("%s: valid (%s, %d^3, p %d, ilv %d, %d^2 pixels)\n", argv[2], sc.volume.kind.c_str(), sc.volume.clen,
+                  sc.machine.memory.p, sc.machine.memory.ilv, sc.machine.render.view.width);
+      return 0;
+    }
+    return run_frame(sc, out);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "div2a: %s\n", e.what());
+    return 2;
+  }
+}
+
 int sc_main(int argc, char** argv) {
+  if (argc > 1 && (std::string(argv[1]) == "run" || std::string(argv[1]) == "validate"))
+    return scenario_command(argc, argv);
   Options o = parse(argc, argv);
   if (o.clocking) {
     print_clocking(o.sram_ns);
@@ -301,7 +353,7 @@ int sc_main(int argc, char** argv) {
   if (!o.vp_check) {
     if (!o.volume_given) o.volume = "head";
     try {
-      return run_frame(o);
+      return run_frame(from_options(o), o.out);
     } catch (const ConfigError& e) {
       std::fprintf(stderr, "div2a: %s\n", e.what());
       return 2;

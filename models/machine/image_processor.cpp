@@ -14,6 +14,8 @@ vp::VoxelProcessorParams vp_params(const MachineParams& p, int index) {
   q.processor = index;
   q.clock_period_ns = p.vp_clock_period_ns;
   q.sram_access_ns = p.sram_access_ns;
+  q.r3 = p.r3;
+  q.corner = p.corner;
   return q;
 }
 std::uint32_t coord_bits(FixedCoord c) { return static_cast<std::uint32_t>(c) & ((1u << kCoordBits) - 1); }

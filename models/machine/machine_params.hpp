@@ -3,6 +3,8 @@
 #pragma once
 
 #include "common/config.hpp"
+#include "timing/memory_path.hpp"
+#include "voxel_processor/r3_register/r3_register.hpp"
 #include "rendering/ray_software.hpp"
 
 namespace div2a::machine {
@@ -42,6 +44,9 @@ struct MachineParams {
   BusParams bus;
   double vp_clock_period_ns = 25.0;
   double sram_access_ns = 20.0;
+  vp::R3Placement r3 = vp::R3Placement::External;  // figure 3.8
+  timing::Corner corner = timing::Corner::Max;
+  timing::MemoryPathDelays delays() const { return timing::MemoryPathDelays{}; }  // docs/clocking.md
 };
 
 // The ray message of paper 2.2: the first resampling point of the segment, the increment, the

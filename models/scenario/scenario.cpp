@@ -1,0 +1,218 @@
+#include "scenario/scenario.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <initializer_list>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace div2a::scenario {
+
+using nlohmann::json;
+
+namespace {
+
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& rule, const json* got = nullptr) const {
+    std::string msg = file_ + ": " + key + ": " + rule;
+    if (got) msg += " (got " + got->dump() + ")";
+    throw ScenarioError(msg);
+  }
+  const json& section(const json& root, const std::string& name, std::initializer_list<const char*> keys) const {
+    static const json empty = json::object();
+    if (!root.contains(name)) return empty;
+    const json& s = root.at(name);
+    if (!s.is_object()) fail(name, "must be an object", &s);
+    only(s, name, keys);
+    return s;
+  }
+  void only(const json& obj, const std::string& path, std::initializer_list<const char*> keys) const {
+    std::set<std::string> allowed(keys.begin(), keys.end());
+    for (auto it = obj.begin(); it != obj.end(); ++it)
+      if (!allowed.count(it.key())) {
+        std::string list;
+        for (const auto& k : allowed) list += (list.empty() ? "" : ", ") + k;
+        fail(path.empty() ? it.key() : path + "." + it.key(), "unknown key; allowed here: " + list);
+      }
+  }
+  double number(const json& s, const std::string& path, const char* key, double def, double lo, double hi) const {
+    if (!s.contains(key)) return def;
+    const json& v = s.at(key);
+    const std::string k = path + "." + key;
+    if (!v.is_number()) fail(k, "must be a number", &v);
+    const double d = v.get<double>();
+    if (!(d >= lo && d <= hi)) fail(k, "must be from " + fmt(lo) + " to " + fmt(hi), &v);
+    return d;
+  }
+  int integer(const json& s, const std::string& path, const char* key, int def, long lo, long hi) const {
+    if (!s.contains(key)) return def;
+    const json& v = s.at(key);
+    const std::string k = path + "." + key;
+    if (!v.is_number_integer()) fail(k, "must be an integer", &v);
+    const long long d = v.get<long long>();
+    if (d < lo || d > hi) fail(k, "must be from " + std::to_string(lo) + " to " + std::to_string(hi), &v);
+    return static_cast<int>(d);
+  }
+  bool boolean(const json& s, const std::string& path, const char* key, bool def) const {
+    if (!s.contains(key)) return def;
+    const json& v = s.at(key);
+    if (!v.is_boolean()) fail(path + "." + key, "must be true or false", &v);
+    return v.get<bool>();
+  }
+  std::string choice(const json& s, const std::string& path, const char* key, const std::string& def,
+                     std::initializer_list<const char*> allowed) const {
+    if (!s.contains(key)) return def;
+    const json& v = s.at(key);
+    std::string list;
+    for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+    if (!v.is_string()) fail(path + "." + key, "must be one of " + list, &v);
+    const std::string got = v.get<std::string>();
+    for (const char* a : allowed)
+      if (got == a) return got;
+    fail(path + "." + key, "must be one of " + list, &v);
+  }
+  std::string text(const json& s, const std::string& path, const char* key) const {
+    if (!s.contains(key)) return "";
+    const json& v = s.at(key);
+    if (!v.is_string()) fail(path + "." + key, "must be a string", &v);
+    return v.get<std::string>();
+  }
+  const std::string& file() const { return file_; }
+
+ private:
+  static std::string fmt(double v) {
+    std::ostringstream o;
+    o << v;
+    return o.str();
+  }
+  std::string file_;
+};
+
+void apply_override(const Reader& r, json& root, const std::string& item) {
+  const std::size_t eq = item.find('=');
+  if (eq == std::string::npos || eq == 0) r.fail("--set " + item, "must be key.path=value");
+  const std::string path = item.substr(0, eq), text = item.substr(eq + 1);
+  json value;
+  try {
+    value = json::parse(text);
+  } catch (const json::exception&) {
+    value = text;  // a bare word is a string
+  }
+  json* node = &root;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t dot = path.find('.', start);
+    const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (key.empty()) r.fail("--set " + item, "must be key.path=value");
+    if (dot == std::string::npos) {
+      (*node)[key] = value;
+      return;
+    }
+    if (!node->contains(key)) (*node)[key] = json::object();
+    node = &(*node)[key];
+    if (!node->is_object()) r.fail(path.substr(0, dot), "is not an object, cannot set " + path);
+    start = dot + 1;
+  }
+}
+
+}  // namespace
+
+Scenario load(const std::string& path, const std::vector<std::string>& overrides) {
+  Reader r(path);
+  std::ifstream in(path);
+  if (!in) throw ScenarioError(path + ": cannot open");
+  json root;
+  try {
+    root = json::parse(in, nullptr, true, true);  // comments allowed
+  } catch (const json::parse_error& e) {
+    throw ScenarioError(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
+  }
+  if (!root.is_object()) r.fail("(top level)", "must be an object");
+  for (const std::string& o : overrides) apply_override(r, root, o);
+  r.only(root, "", {"name", "purpose", "volume", "machine", "voxel_processor", "view", "render", "dsp", "link", "bus"});
+
+  Scenario sc;
+  sc.name = r.text(root, "", "name");
+  const json& v = r.section(root, "volume", {"kind", "clen", "file", "labels", "remap_labels", "seed"});
+  sc.volume.kind = r.choice(v, "volume", "kind", "head", {"head", "sphere", "marschner-lobb", "smooth", "random", "nifti"});
+  sc.volume.clen = r.integer(v, "volume", "clen", 256, 32, 512);
+  sc.volume.file = r.text(v, "volume", "file");
+  sc.volume.labels = r.text(v, "volume", "labels");
+  sc.volume.remap_labels = r.boolean(v, "volume", "remap_labels", false);
+  sc.volume.seed = static_cast<unsigned>(r.integer(v, "volume", "seed", 1, 0, 2147483647));
+  if (sc.volume.kind == "nifti" && sc.volume.file.empty()) r.fail("volume.file", "is required when volume.kind is nifti");
+  if (sc.volume.kind != "nifti" && (!sc.volume.file.empty() || !sc.volume.labels.empty()))
+    r.fail("volume.file", "only a nifti volume reads files");
+
+  machine::MachineParams& mp = sc.machine;
+  const json& m = r.section(root, "machine", {"p", "ilv"});
+  mp.memory.clen = sc.volume.clen;
+  mp.memory.p = r.integer(m, "machine", "p", 16, 1, 128);
+  mp.memory.ilv = r.integer(m, "machine", "ilv", 1, 1, 64);
+
+  const json& q = r.section(root, "voxel_processor", {"clock_period_ns", "sram_access_ns", "r3", "corner"});
+  mp.vp_clock_period_ns = r.number(q, "voxel_processor", "clock_period_ns", 25.0, 1.0, 1000.0);
+  mp.sram_access_ns = r.number(q, "voxel_processor", "sram_access_ns", 20.0, 1.0, 1000.0);
+  mp.r3 = r.choice(q, "voxel_processor", "r3", "external", {"external", "inside"}) == "inside"
+              ? vp::R3Placement::InsideAddressGenerator
+              : vp::R3Placement::External;
+  const std::string corner = r.choice(q, "voxel_processor", "corner", "max", {"max", "typical", "min"});
+  mp.corner = corner == "min" ? timing::Corner::Min : corner == "typical" ? timing::Corner::Typical : timing::Corner::Max;
+
+  const json& w = r.section(root, "view", {"pixels", "perspective", "azimuth_deg", "elevation_deg", "eye_distance", "step"});
+  mp.render.view.width = mp.render.view.height = r.integer(w, "view", "pixels", 256, 1, 4096);
+  mp.render.view.perspective = r.boolean(w, "view", "perspective", false);
+  mp.render.view.azimuth_deg = static_cast<float>(r.number(w, "view", "azimuth_deg", 30.0, -360.0, 360.0));
+  mp.render.view.elevation_deg = static_cast<float>(r.number(w, "view", "elevation_deg", 20.0, -90.0, 90.0));
+  mp.render.view.eye_distance = static_cast<float>(r.number(w, "view", "eye_distance", 2.0, 0.75, 100.0));
+  mp.render.view.step = static_cast<float>(r.number(w, "view", "step", 0.5, 1.0 / 64, 4.0));
+
+  const json& rd = r.section(root, "render", {"previewing", "threshold", "early_termination", "termination_opacity"});
+  mp.render.previewing = r.boolean(rd, "render", "previewing", true);
+  mp.render.threshold = static_cast<VoxelValue>(r.integer(rd, "render", "threshold", 600, 0, kValueMax));
+  mp.render.early_termination = r.boolean(rd, "render", "early_termination", true);
+  mp.render.termination_opacity = static_cast<float>(r.number(rd, "render", "termination_opacity", 0.95, 0.01, 1.0));
+
+  const json& d = r.section(root, "dsp", {"cycle_ns", "ray_setup_cycles", "shade_cycles", "composite_cycles",
+                                          "message_cycles", "port_access_cycles"});
+  mp.dsp.cycle_ns = r.number(d, "dsp", "cycle_ns", 50.0, 1.0, 10000.0);
+  mp.dsp.ray_setup_cycles = r.integer(d, "dsp", "ray_setup_cycles", 150, 0, 1000000);
+  mp.dsp.shade_cycles = r.integer(d, "dsp", "shade_cycles", 90, 0, 1000000);
+  mp.dsp.composite_cycles = r.integer(d, "dsp", "composite_cycles", 20, 0, 1000000);
+  mp.dsp.message_cycles = r.integer(d, "dsp", "message_cycles", 60, 0, 1000000);
+  mp.dsp.port_access_cycles = r.integer(d, "dsp", "port_access_cycles", 1, 1, 1000);
+
+  const json& l = r.section(root, "link", {"bytes_per_second", "latency_ns", "buffer_messages"});
+  mp.link.bytes_per_second = r.number(l, "link", "bytes_per_second", 20e6, 1e3, 1e12);
+  mp.link.latency_ns = r.number(l, "link", "latency_ns", 100.0, 0.0, 1e9);
+  mp.link.buffer_messages = r.integer(l, "link", "buffer_messages", 16, 1, 1 << 20);
+
+  const json& b = r.section(root, "bus", {"width_bytes", "clock_mhz", "arbitration"});
+  mp.bus.width_bytes = r.integer(b, "bus", "width_bytes", 4, 1, 64);
+  mp.bus.clock_mhz = r.number(b, "bus", "clock_mhz", 25.0, 0.001, 10000.0);
+  const std::string arb = r.choice(b, "bus", "arbitration", "fcfs", {"fcfs", "round-robin", "fixed-priority"});
+  mp.bus.arbitration = arb == "round-robin"      ? machine::Arbitration::RoundRobin
+                       : arb == "fixed-priority" ? machine::Arbitration::FixedPriority
+                                                 : machine::Arbitration::FirstComeFirstServed;
+  mp.render.lut = render::default_lut();
+  if (sc.volume.kind == "marschner-lobb") mp.render.lut[1] = LutEntry{220, 200, 120, 40, 120};
+
+  // The rules that join several keys: the subcube size, the memory path's timing.
+  try {
+    if (sc.volume.kind != "nifti") make_geometry(mp.memory);
+  } catch (const ConfigError& e) {
+    const std::string key = e.key() == "clen" ? "volume.clen" : "machine." + e.key();
+    const std::string what = e.what();
+    throw ScenarioError(path + ": " + key + what.substr(e.key().size()));
+  }
+  const std::string v37 = timing::setup_violation(mp.delays(), mp.r3, mp.corner, mp.sram_access_ns, mp.vp_clock_period_ns);
+  if (!v37.empty()) throw ScenarioError(path + ": voxel_processor.clock_period_ns: " + v37);
+  return sc;
+}
+
+}  // namespace div2a::scenario

@@ -1,0 +1,83 @@
+// Scenario files: the standard ones are valid, and every kind of bad one is refused in one line
+// naming the file, the key path and the rule.
+#include <catch2/catch.hpp>
+
+#include <unistd.h>
+
+#include <fstream>
+
+#include "scenario/scenario.hpp"
+
+using namespace div2a;
+
+namespace {
+std::string root() { return DIV2A_SOURCE_DIR; }
+std::string write(const std::string& text) {
+  static int n = 0;
+  const std::string path = "/tmp/div2a_test_" + std::to_string(::getpid()) + "_" + std::to_string(++n) + ".json";
+  std::ofstream(path) << text;
+  return path;
+}
+std::string error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
+  const std::string path = write(text);
+  try {
+    scenario::load(path, sets);
+  } catch (const scenario::ScenarioError& e) {
+    std::remove(path.c_str());
+    const std::string w = e.what();
+    return w.substr(path.size() + 2);  // without "FILE: "
+  }
+  std::remove(path.c_str());
+  return "";
+}
+}  // namespace
+
+TEST_CASE("the standard scenarios are valid", "[scenario]") {
+  for (const char* f : {"paper_machine.json", "prototype.json", "clocking_figure_3_7.json", "small_test.json"}) {
+    INFO(f);
+    const scenario::Scenario s = scenario::load(root() + "/scenarios/" + f);
+    CHECK(!s.name.empty());
+  }
+  const scenario::Scenario paper = scenario::load(root() + "/scenarios/paper_machine.json");
+  CHECK(paper.machine.memory.p == 16);
+  CHECK(paper.machine.render.view.width == 256);
+  const scenario::Scenario fig37 = scenario::load(root() + "/scenarios/clocking_figure_3_7.json");
+  CHECK(fig37.machine.r3 == vp::R3Placement::InsideAddressGenerator);
+}
+
+TEST_CASE("overrides with --set reach any key and are checked like the file", "[scenario]") {
+  const scenario::Scenario s = scenario::load(root() + "/scenarios/small_test.json",
+                                              {"machine.p=8", "machine.ilv=1", "link.buffer_messages=2", "bus.arbitration=round-robin"});
+  CHECK(s.machine.memory.p == 8);
+  CHECK(s.machine.link.buffer_messages == 2);
+  CHECK(s.machine.bus.arbitration == machine::Arbitration::RoundRobin);
+  CHECK(error_of("{}", {"machine.p=3"}) == "machine.p: must be a power of two from 1 to 128 (got 3)");
+  CHECK(error_of("{}", {"machine"}) == "--set machine: must be key.path=value");
+}
+
+TEST_CASE("bad scenarios: one line with the key path and the rule", "[scenario]") {
+  CHECK(error_of("{\"machine\": {\"p\": 16, \"colour\": 1}}") ==
+        "machine.colour: unknown key; allowed here: ilv, p");
+  CHECK(error_of("{\"mashine\": {}}").rfind("mashine: unknown key; allowed here:", 0) == 0);
+  CHECK(error_of("{\"machine\": {\"p\": \"16\"}}") == "machine.p: must be an integer (got \"16\")");
+  CHECK(error_of("{\"machine\": {\"p\": 16.5}}") == "machine.p: must be an integer (got 16.5)");
+  CHECK(error_of("{\"machine\": {\"p\": 256}}") == "machine.p: must be from 1 to 128 (got 256)");
+  CHECK(error_of("{\"machine\": {\"p\": 12}}") == "machine.p: must be a power of two from 1 to 128 (got 12)");
+  CHECK(error_of("{\"volume\": {\"clen\": 64}, \"machine\": {\"p\": 16, \"ilv\": 2}}")
+            .rfind("machine.ilv: sclen = clen / (p * ilv) must be at least 4", 0) == 0);
+  CHECK(error_of("{\"volume\": {\"clen\": 100}}") == "volume.clen: must be a power of two from 32 to 512 (got 100)");
+  CHECK(error_of("{\"voxel_processor\": {\"clock_period_ns\": 20}}") ==
+        "voxel_processor.clock_period_ns: setup violation at R4: figure 3.8 (external R3), max corner, 20.00 ns "
+        "SRAM: Tmin 25.00 ns > clock period 20.00 ns");
+  CHECK(error_of("{\"voxel_processor\": {\"r3\": \"outside\"}}") == "voxel_processor.r3: must be one of external, inside (got \"outside\")");
+  CHECK(error_of("{\"view\": {\"perspective\": 1}}") == "view.perspective: must be true or false (got 1)");
+  CHECK(error_of("{\"render\": {\"threshold\": 5000}}") == "render.threshold: must be from 0 to 4095 (got 5000)");
+  CHECK(error_of("{\"link\": {\"buffer_messages\": 0}}") == "link.buffer_messages: must be from 1 to 1048576 (got 0)");
+  CHECK(error_of("{\"bus\": {\"arbitration\": \"lottery\"}}") ==
+        "bus.arbitration: must be one of fcfs, round-robin, fixed-priority (got \"lottery\")");
+  CHECK(error_of("{\"volume\": {\"kind\": \"nifti\"}}") == "volume.file: is required when volume.kind is nifti");
+  CHECK(error_of("{\"volume\": []}") == "volume: must be an object (got [])");
+  CHECK(error_of("[1, 2]") == "(top level): must be an object");
+  CHECK(error_of("{\"machine\": {\"p\": 16,}").rfind("not valid JSON (byte", 0) == 0);
+  CHECK_THROWS_WITH(scenario::load("/nonexistent/s.json"), "/nonexistent/s.json: cannot open");
+}
