@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Regenerates everything under results/ (see results/README.md): the standard scenarios' frames
+# and statistics, and the benchmarks' figures. About 3 minutes on 2 cores.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${DIV2A_BUILD_DIR:-$root/build}
+"$root/scripts/build.sh" >&2
+cd "$root"
+"$build/div2a" run scenarios/paper_machine.json --out results/frame
+"$build/div2a" run scenarios/prototype.json --out results/prototype
+"$root/scripts/mri_scenario.sh"
+"$root/scripts/bench.sh"
