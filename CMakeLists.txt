@@ -167,6 +167,8 @@ if(DIV2A_BUILD_TESTS)
   add_test(NAME cli.scenario_validate COMMAND div2a validate ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/paper_machine.json)
   add_test(NAME cli.scenario_run COMMAND div2a run ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/small_test.json
            --set view.pixels=24 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_scenario)
+  add_test(NAME cli.sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/testbench/cli_sweep.sh $<TARGET_FILE:div2a>
+           ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME cli.frame COMMAND div2a --clen 64 --p 4 --ilv 2 --pixels 32 --perspective
            --out ${CMAKE_CURRENT_BINARY_DIR}/cli_frame)
 endif()

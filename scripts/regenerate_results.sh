@@ -10,3 +10,7 @@ cd "$root"
 "$build/div2a" run scenarios/prototype.json --out results/prototype
 "$root/scripts/mri_scenario.sh"
 "$root/scripts/bench.sh"
+mkdir -p results/sweep_p results/sweep_sram
+"$build/div2a" sweep scenarios/sweep_p.json --out results/sweep_p
+"$build/div2a" sweep scenarios/sweep_sram.json --out results/sweep_sram
+/usr/bin/python3 "$root/scripts/plot_sweeps.py"

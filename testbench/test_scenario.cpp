@@ -45,6 +45,22 @@ TEST_CASE("the standard scenarios are valid", "[scenario]") {
   CHECK(fig37.machine.r3 == vp::R3Placement::InsideAddressGenerator);
 }
 
+TEST_CASE("a clock period of \"tmin\" is derived from the placement, corner and SRAM", "[scenario]") {
+  const std::string path = write("{\"voxel_processor\": {\"clock_period_ns\": \"tmin\", \"sram_access_ns\": 15, \"r3\": \"inside\"}}");
+  const scenario::Scenario s = scenario::load(path);
+  CHECK(s.machine.vp_clock_period_ns == Approx(27.25));  // figure 3.7, worst case, 15 ns SRAM
+  std::remove(path.c_str());
+}
+
+TEST_CASE("sweeps: the product of the lists as overrides", "[scenario]") {
+  const std::string path = write("{\"sweep\": {\"machine.p\": [1, 2], \"voxel_processor.r3\": [\"external\", \"inside\"]}}");
+  const auto points = scenario::sweep_points(path);
+  REQUIRE(points.size() == 4);
+  CHECK(points[3] == std::vector<std::string>{"machine.p=2", "voxel_processor.r3=\"inside\""});
+  CHECK(error_of("{\"sweep\": {\"machine.p\": []}}") == "sweep.machine.p: must be a non-empty list of values (got [])");
+  std::remove(path.c_str());
+}
+
 TEST_CASE("overrides with --set reach any key and are checked like the file", "[scenario]") {
   const scenario::Scenario s = scenario::load(root() + "/scenarios/small_test.json",
                                               {"machine.p=8", "machine.ilv=1", "link.buffer_messages=2", "bus.arbitration=round-robin"});

@@ -4,10 +4,15 @@
 // the threshold is exceeded, a trace1 from that point), and the SystemC voxel processor runs the
 // same stream. It prints what was computed, checks every record of the model against the golden
 // and the model's cycles against the paper's formulas, and shows the pin report.
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <fstream>
+#include <map>
+
+#include <nlohmann/json.hpp>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -77,6 +82,7 @@ void print_help() {
       "       div2a --vp-check [--clen N] [--p P] [--ilv I] [--proc K] [--rays R] [--seed S] [--vcd FILE]\n"
       "       div2a --clocking [--sram-ns N]\n"
       "       div2a run SCENARIO.json [--set key.path=value]... [--out PREFIX]; div2a validate SCENARIO.json\n"
+      "       div2a sweep SCENARIO.json [--out DIR] [--jobs N]\n"
       "Renders one frame of the DIV2A machine (default: the paper's 256^3, p 16, 256^2 pixels on the\n"
       "head phantom), checks it bit for bit against the golden renderer, writes PREFIX.exr, .png and\n"
       "_stats.json (default results/frame) and prints the headline numbers.\n"
@@ -296,17 +302,139 @@ int run_frame(const scenario::Scenario& sc, const std::string& out) {
                 "  \"frame_ms\": %.6f, \"frames_per_second\": %.4f, \"bound_by\": \"%s\",\n"
                 "  \"busiest_dsp_work_ms\": %.6f, \"its_polling_ms\": %.6f, \"busiest_voxel_processor_ms\": %.6f, \"busiest_link_ms\": %.6f, \"bus_ms\": %.6f,\n"
                 "  \"rays_started\": %llu, \"rays_finished\": %llu, \"background\": %llu, \"messages\": %llu, \"hops\": %llu,\n"
-                "  \"load_ms\": %.6f, \"broadcast_ms\": %.6f,\n"
+                "  \"load_ms\": %.6f, \"broadcast_ms\": %.6f, \"vp_clock_period_ns\": %.4f,\n"
                 "  \"bit_identical_to_golden\": %s, \"each_pixel_once\": %s\n}\n",
                 g.clen, g.p, g.ilv, pixels, name.c_str(), frame * 1e3, frame > 0 ? 1.0 / frame : 0.0, bound,
                 dsp * 1e3, dsp_wait * 1e3, vpt * 1e3, link * 1e3, bus * 1e3, static_cast<unsigned long long>(s.rays_started),
                 static_cast<unsigned long long>(s.rays_finished), static_cast<unsigned long long>(s.background),
                 static_cast<unsigned long long>(s.messages), static_cast<unsigned long long>(s.hops),
-                s.load_time.to_seconds() * 1e3, s.broadcast_time.to_seconds() * 1e3,
+                s.load_time.to_seconds() * 1e3, s.broadcast_time.to_seconds() * 1e3, mp.vp_clock_period_ns,
                 differ == 0 ? "true" : "false", conserved ? "true" : "false");
   write_text_file(out + "_stats.json", json.data());
   std::printf("  wrote %s.exr, %s.png, %s_stats.json\n", out.c_str(), out.c_str(), out.c_str());
   return differ == 0 && conserved ? 0 : 1;
+}
+
+// div2a sweep SCENARIO [--out DIR] [--jobs N]: every point of the scenario's "sweep" as a run of
+// its own (`div2a run` in a child process, up to N at once), one CSV row per run. A run that
+// fails is a row with its error and does not stop the others.
+int sweep_command(int argc, char** argv) {
+  if (argc < 3 || std::string(argv[2]) == "--help") {
+    std::printf("usage: div2a sweep SCENARIO.json [--out DIR] [--jobs N]\n"
+                "Runs every combination of the scenario's \"sweep\" lists (key.path: [values]) and writes DIR/sweep.csv.\n");
+    return argc < 3 ? 2 : 0;
+  }
+  const std::string file = argv[2];
+  std::string dir = "results/sweep";
+  long jobs = sysconf(_SC_NPROCESSORS_ONLN);
+  for (int i = 3; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (i + 1 >= argc) usage_error(a + ": needs a value (see div2a sweep --help)");
+    if (a == "--out") dir = argv[++i];
+    else if (a == "--jobs") jobs = parse_int("--jobs", argv[++i], 1, 64);
+    else usage_error("unknown option '" + a + "' (see div2a sweep --help)");
+  }
+  std::vector<std::vector<std::string>> points;
+  try {
+    scenario::load(file);  // the base scenario must be valid
+    points = scenario::sweep_points(file);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "div2a: %s\n", e.what());
+    return 2;
+  }
+  if (access(dir.c_str(), W_OK) != 0) {
+    std::fprintf(stderr, "div2a: --out: the directory %s does not exist or is not writable\n", dir.c_str());
+    return 2;
+  }
+  char self[4096];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  if (n <= 0) {
+    std::fprintf(stderr, "div2a: cannot find its own executable\n");
+    return 2;
+  }
+  self[n] = '\0';
+  std::vector<int> status(points.size(), -1);
+  std::map<pid_t, std::size_t> running;
+  std::size_t next = 0, done = 0;
+  auto launch = [&](std::size_t i) {
+    const std::string prefix = dir + "/run" + std::to_string(i);
+    std::vector<std::string> args = {self, "run", file, "--out", prefix};
+    for (const std::string& s : points[i]) {
+      args.push_back("--set");
+      args.push_back(s);
+    }
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const std::string log = prefix + ".log";
+      FILE* f = std::freopen(log.c_str(), "w", stdout);
+      if (f) dup2(fileno(stdout), fileno(stderr));
+      std::vector<char*> cargs;
+      for (auto& a : args) cargs.push_back(a.data());
+      cargs.push_back(nullptr);
+      execv(self, cargs.data());
+      _exit(127);
+    }
+    running[pid] = i;
+  };
+  while (done < points.size()) {
+    while (next < points.size() && running.size() < static_cast<std::size_t>(jobs)) launch(next++);
+    int st = 0;
+    const pid_t pid = wait(&st);
+    if (pid < 0) break;
+    const std::size_t i = running[pid];
+    running.erase(pid);
+    status[i] = WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+    ++done;
+    if (isatty(fileno(stderr))) std::fprintf(stderr, "\rsweep: %zu of %zu runs done", done, points.size());
+  }
+  if (isatty(fileno(stderr))) std::fprintf(stderr, "\n");
+  // One row per run: its parameters, its status and the frame's figures.
+  std::string csv = "run,parameters,status,vp_clock_period_ns,frame_ms,frames_per_second,bound_by,busiest_dsp_work_ms,busiest_voxel_processor_ms,busiest_link_ms,bus_ms,bit_identical_to_golden,error\n";
+  int failed = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    std::string params;
+    for (const std::string& s : points[i]) params += (params.empty() ? "" : " ") + s;
+    for (char& c : params)
+      if (c == '"') c = '\'';
+    const std::string prefix = dir + "/run" + std::to_string(i);
+    std::string row = std::to_string(i) + ",\"" + params + "\"," + (status[i] == 0 ? "ok" : "failed");
+    std::ifstream js(prefix + "_stats.json");
+    nlohmann::json j;
+    bool have = false;
+    if (status[i] == 0 && js) {
+      try {
+        js >> j;
+        have = true;
+      } catch (const std::exception&) {
+      }
+    }
+    if (have) {
+      row += "," + j["vp_clock_period_ns"].dump() + "," + j["frame_ms"].dump() + "," + j["frames_per_second"].dump() + "," + j["bound_by"].dump() + "," +
+             j["busiest_dsp_work_ms"].dump() + "," + j["busiest_voxel_processor_ms"].dump() + "," +
+             j["busiest_link_ms"].dump() + "," + j["bus_ms"].dump() + "," + j["bit_identical_to_golden"].dump() + ",";
+    } else {
+      ++failed;
+      std::ifstream lg(prefix + ".log");
+      std::string line, last;
+      while (std::getline(lg, line))
+        if (line.rfind("div2a:", 0) == 0) last = line;
+      for (char& c : last)
+        if (c == '"' || c == ',') c = ' ';
+      row += ",,,,,,,,,,\"" + last + "\"";
+    }
+    csv += row + "\n";
+    std::remove((prefix + ".exr").c_str());  // a sweep keeps the figures, not every frame
+    std::remove((prefix + ".png").c_str());
+  }
+  write_text_file(dir + "/sweep.csv", csv);
+  std::printf("sweep: %zu runs, %d failed; wrote %s/sweep.csv\n", points.size(), failed, dir.c_str());
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (status[i] != 0) {
+      std::string params;
+      for (const std::string& s : points[i]) params += " " + s;
+      std::printf("  run %zu failed:%s (see %s/run%zu.log)\n", i, params.c_str(), dir.c_str(), i);
+    }
+  return failed == 0 ? 0 : 1;
 }
 
 // div2a run SCENARIO [--set key=value]... [--out PREFIX]; div2a validate SCENARIO [--set ...].
@@ -345,6 +473,7 @@ int scenario_command(int argc, char** argv) {
 int sc_main(int argc, char** argv) {
   if (argc > 1 && (std::string(argv[1]) == "run" || std::string(argv[1]) == "validate"))
     return scenario_command(argc, argv);
+  if (argc > 1 && std::string(argv[1]) == "sweep") return sweep_command(argc, argv);
   Options o = parse(argc, argv);
   if (o.clocking) {
     print_clocking(o.sram_ns);

@@ -134,7 +134,14 @@ Scenario load(const std::string& path, const std::vector<std::string>& overrides
   }
   if (!root.is_object()) r.fail("(top level)", "must be an object");
   for (const std::string& o : overrides) apply_override(r, root, o);
-  r.only(root, "", {"name", "purpose", "volume", "machine", "voxel_processor", "view", "render", "dsp", "link", "bus"});
+  r.only(root, "", {"name", "purpose", "volume", "machine", "voxel_processor", "view", "render", "dsp", "link", "bus",
+                    "sweep"});
+  if (root.contains("sweep")) {  // checked here, run by div2a sweep (sweep_points)
+    const json& sw = root.at("sweep");
+    if (!sw.is_object() || sw.empty()) r.fail("sweep", "must be an object of key.path: [values]", &sw);
+    for (auto it = sw.begin(); it != sw.end(); ++it)
+      if (!it.value().is_array() || it.value().empty()) r.fail("sweep." + it.key(), "must be a non-empty list of values", &it.value());
+  }
 
   Scenario sc;
   sc.name = r.text(root, "", "name");
@@ -156,13 +163,16 @@ Scenario load(const std::string& path, const std::vector<std::string>& overrides
   mp.memory.ilv = r.integer(m, "machine", "ilv", 1, 1, 64);
 
   const json& q = r.section(root, "voxel_processor", {"clock_period_ns", "sram_access_ns", "r3", "corner"});
-  mp.vp_clock_period_ns = r.number(q, "voxel_processor", "clock_period_ns", 25.0, 1.0, 1000.0);
+  // "tmin": the period the memory path allows for the placement, corner and SRAM (docs/clocking.md).
+  const bool derive = q.contains("clock_period_ns") && q.at("clock_period_ns") == json("tmin");
+  if (!derive) mp.vp_clock_period_ns = r.number(q, "voxel_processor", "clock_period_ns", 25.0, 1.0, 1000.0);
   mp.sram_access_ns = r.number(q, "voxel_processor", "sram_access_ns", 20.0, 1.0, 1000.0);
   mp.r3 = r.choice(q, "voxel_processor", "r3", "external", {"external", "inside"}) == "inside"
               ? vp::R3Placement::InsideAddressGenerator
               : vp::R3Placement::External;
   const std::string corner = r.choice(q, "voxel_processor", "corner", "max", {"max", "typical", "min"});
   mp.corner = corner == "min" ? timing::Corner::Min : corner == "typical" ? timing::Corner::Typical : timing::Corner::Max;
+  if (derive) mp.vp_clock_period_ns = timing::tmin_ns(mp.delays(), mp.r3, mp.corner, mp.sram_access_ns);
 
   const json& w = r.section(root, "view", {"pixels", "perspective", "azimuth_deg", "elevation_deg", "eye_distance", "step"});
   mp.render.view.width = mp.render.view.height = r.integer(w, "view", "pixels", 256, 1, 4096);
@@ -213,6 +223,37 @@ Scenario load(const std::string& path, const std::vector<std::string>& overrides
   const std::string v37 = timing::setup_violation(mp.delays(), mp.r3, mp.corner, mp.sram_access_ns, mp.vp_clock_period_ns);
   if (!v37.empty()) throw ScenarioError(path + ": voxel_processor.clock_period_ns: " + v37);
   return sc;
+}
+
+}  // namespace div2a::scenario
+
+namespace div2a::scenario {
+
+std::vector<std::vector<std::string>> sweep_points(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ScenarioError(path + ": cannot open");
+  json root;
+  try {
+    root = json::parse(in, nullptr, true, true);
+  } catch (const json::parse_error& e) {
+    throw ScenarioError(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
+  }
+  if (!root.is_object() || !root.contains("sweep") || !root.at("sweep").is_object())
+    throw ScenarioError(path + ": sweep: the scenario has no sweep (an object of key.path: [values])");
+  std::vector<std::vector<std::string>> points{{}};
+  for (auto it = root.at("sweep").begin(); it != root.at("sweep").end(); ++it) {
+    if (!it.value().is_array() || it.value().empty())
+      throw ScenarioError(path + ": sweep." + it.key() + ": must be a non-empty list of values");
+    std::vector<std::vector<std::string>> next;
+    for (const auto& p : points)
+      for (const json& v : it.value()) {
+        auto q = p;
+        q.push_back(it.key() + "=" + v.dump());
+        next.push_back(q);
+      }
+    points.swap(next);
+  }
+  return points;
 }
 
 }  // namespace div2a::scenario

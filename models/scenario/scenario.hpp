@@ -34,4 +34,7 @@ struct Scenario {
 // checks everything. Throws ScenarioError: "FILE: KEY: rule (got VALUE)".
 Scenario load(const std::string& path, const std::vector<std::string>& overrides = {});
 
+// The product of a scenario's "sweep" lists, each point as --set overrides ("key.path=value").
+std::vector<std::vector<std::string>> sweep_points(const std::string& path);
+
 }  // namespace div2a::scenario
