@@ -22,13 +22,7 @@ struct Dsp : sc_core::sc_module {
 
   std::uint32_t access(tlm_utils::simple_initiator_socket<Dsp>& port, bool write, std::uint32_t address, std::uint32_t data) {
     tlm::tlm_generic_payload t;
-    t.set_command(write ? tlm::TLM_WRITE_COMMAND : tlm::TLM_READ_COMMAND);
-    t.set_address(address);
-    t.set_data_ptr(reinterpret_cast<unsigned char*>(&data));
-    t.set_data_length(4);
-    t.set_streaming_width(4);
-    t.set_byte_enable_ptr(nullptr);
-    t.set_response_status(tlm::TLM_INCOMPLETE_RESPONSE);
+    regs::word_payload(t, write, address, &data);
     sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
     port->b_transport(t, delay);
     last = t.get_response_status();

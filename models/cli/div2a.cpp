@@ -102,30 +102,18 @@ Options parse(int argc, char** argv) {
       print_help();
       std::exit(0);
     }
-    if (a == "--clocking") {
-      o.clocking = true;
-      continue;
-    }
-    if (a == "--vp-check") {
-      o.vp_check = true;
-      continue;
-    }
-    if (a == "--perspective") {
-      o.perspective = true;
-      continue;
-    }
-    if (a == "--no-previewing") {
-      o.previewing = false;
-      continue;
-    }
-    if (a == "--no-early-termination") {
-      o.early = false;
-      continue;
-    }
-    if (a == "--remap-labels") {
-      o.remap_labels = true;
-      continue;
-    }
+    // Switches without a value: the flag and the value it sets.
+    const std::pair<const char*, std::pair<bool*, bool>> switches[] = {
+        {"--clocking", {&o.clocking, true}},          {"--vp-check", {&o.vp_check, true}},
+        {"--perspective", {&o.perspective, true}},    {"--no-previewing", {&o.previewing, false}},
+        {"--no-early-termination", {&o.early, false}}, {"--remap-labels", {&o.remap_labels, true}}};
+    bool is_switch = false;
+    for (const auto& sw : switches)
+      if (a == sw.first) {
+        *sw.second.first = sw.second.second;
+        is_switch = true;
+      }
+    if (is_switch) continue;
     if (i + 1 >= argc) usage_error(a + ": needs a value (see --help)");
     const char* v = argv[++i];
     if (a == "--clen") o.config.clen = static_cast<int>(parse_int("--clen", v, 1, 1 << 20));

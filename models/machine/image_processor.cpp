@@ -62,13 +62,7 @@ void RayTracingProcessor::work(int cycles) {
 
 std::uint32_t RayTracingProcessor::access(bool write, std::uint32_t address, std::uint32_t data) {
   tlm::tlm_generic_payload t;
-  t.set_command(write ? tlm::TLM_WRITE_COMMAND : tlm::TLM_READ_COMMAND);
-  t.set_address(address);
-  t.set_data_ptr(reinterpret_cast<unsigned char*>(&data));
-  t.set_data_length(4);
-  t.set_streaming_width(4);
-  t.set_byte_enable_ptr(nullptr);
-  t.set_response_status(tlm::TLM_INCOMPLETE_RESPONSE);
+  regs::word_payload(t, write, address, &data);
   sc_core::sc_time delay = qk_.get_local_time();
   // Instructions go through P0, results come back through P1 (docs/register-map.md).
   (write ? iSocketP0 : iSocketP1)->b_transport(t, delay);

@@ -6,6 +6,8 @@
 
 #include <cstdint>
 
+#include <tlm>
+
 namespace div2a::vp::regs {
 
 // Byte addresses of the 32-bit registers (5 address lines: 20 registers).
@@ -50,6 +52,18 @@ constexpr std::uint32_t encode_normal(std::int16_t v) {
 constexpr std::int16_t decode_normal(std::uint32_t bits) {
   const std::int16_t mag = static_cast<std::int16_t>(bits & 0x7FFF);
   return (bits & 0x8000) ? static_cast<std::int16_t>(-mag) : mag;
+}
+
+// A single-word access to one register, as a DSP bus cycle makes it.
+inline void word_payload(tlm::tlm_generic_payload& t, bool write, std::uint32_t address, std::uint32_t* data) {
+  t.set_command(write ? tlm::TLM_WRITE_COMMAND : tlm::TLM_READ_COMMAND);
+  t.set_address(address);
+  t.set_data_ptr(reinterpret_cast<unsigned char*>(data));
+  t.set_data_length(4);
+  t.set_streaming_width(4);
+  t.set_byte_enable_ptr(nullptr);
+  t.set_dmi_allowed(false);
+  t.set_response_status(tlm::TLM_INCOMPLETE_RESPONSE);
 }
 
 }  // namespace div2a::vp::regs
