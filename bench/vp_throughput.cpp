@@ -36,11 +36,7 @@ int sc_main(int argc, char** argv) {
   };
   for (const Stream& st : {Stream{"mixed 128^3 p4", 128, 4, 1, 1, 400000}, Stream{"mixed 256^3 p16", 256, 16, 1, 5, 400000}}) {
     vptest::fresh_simcontext();
-    vp::VoxelProcessorParams params;
-    params.memory.clen = st.clen;
-    params.memory.p = st.p;
-    params.memory.ilv = st.ilv;
-    params.processor = st.processor;
+    const vp::VoxelProcessorParams params = vptest::params(st.clen, st.p, st.ilv, st.processor);
     vp::VoxelProcessor model("vp", params);
     golden::GoldenVoxelProcessor gold(params.memory, st.processor);
     const Volume vol = make_smooth_volume(st.clen, 3);

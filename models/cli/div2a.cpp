@@ -471,10 +471,7 @@ int sc_main(int argc, char** argv) {
     if (!o.volume_given) o.volume = "head";
     try {
       return run_frame(from_options(o), o.out);
-    } catch (const ConfigError& e) {
-      std::fprintf(stderr, "div2a: %s\n", e.what());
-      return 2;
-    } catch (const std::exception& e) {
+    } catch (const std::exception& e) {  // ConfigError, VolumeError, file errors: one line each
       std::fprintf(stderr, "div2a: %s\n", e.what());
       return 2;
     }
@@ -616,10 +613,7 @@ int sc_main(int argc, char** argv) {
     for (const auto& chip : model.pin_report()) std::printf(" %s %d;", chip.chip.c_str(), chip.signal_pins);
     std::printf("\n");
     return mismatches == 0 && invalid == 0 && ray_cycles == formula_span ? 0 : 1;
-  } catch (const ConfigError& e) {
-    std::fprintf(stderr, "div2a: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
+  } catch (const std::exception& e) {  // ConfigError and the rest: one line
     std::fprintf(stderr, "div2a: %s\n", e.what());
     return 2;
   }

@@ -45,6 +45,12 @@ constexpr FixedCoord wrap_coord(std::int64_t raw) {
   return (low & (1u << (kCoordBits - 1))) ? static_cast<FixedCoord>(low) - (1 << kCoordBits)
                                           : static_cast<FixedCoord>(low);
 }
+// An integer coordinate register (11-bit two's complement): the AG's integer parts, the voxel
+// operands of store and read.
+constexpr std::int32_t wrap_int(std::int32_t v) {
+  return static_cast<std::int32_t>((static_cast<std::uint32_t>(v) - static_cast<std::uint32_t>(kCoordIntMin)) &
+                                   ((1u << kCoordIntBits) - 1)) + kCoordIntMin;
+}
 constexpr std::int32_t coord_int(FixedCoord c) { return c >> kCoordFracBits; }  // floor
 constexpr std::uint32_t coord_frac(FixedCoord c) { return static_cast<std::uint32_t>(c) & kFracMask; }
 constexpr FixedCoord make_coord(std::int32_t integer, std::uint32_t frac) {

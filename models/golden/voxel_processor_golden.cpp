@@ -185,13 +185,9 @@ std::uint64_t GoldenVoxelProcessor::load(const Volume& volume) {
 namespace {
 // Operands as the port registers hold them: points and increments are 23-bit Q11.12, voxel
 // coordinates 11-bit integers (docs/arithmetic.md), values 12 bits.
-std::int32_t wrap_voxel(std::int32_t v) {
-  return static_cast<std::int32_t>(((static_cast<std::uint32_t>(v) - static_cast<std::uint32_t>(kCoordIntMin)) &
-                                    ((1u << kCoordIntBits) - 1))) + kCoordIntMin;
-}
 Instruction register_view(const Instruction& raw) {
   Instruction in = raw;
-  in.voxel = Voxel3{wrap_voxel(raw.voxel.x), wrap_voxel(raw.voxel.y), wrap_voxel(raw.voxel.z)};
+  in.voxel = Voxel3{wrap_int(raw.voxel.x), wrap_int(raw.voxel.y), wrap_int(raw.voxel.z)};
   in.point = FixedPoint3{wrap_coord(raw.point.x), wrap_coord(raw.point.y), wrap_coord(raw.point.z)};
   in.increment = FixedPoint3{wrap_coord(raw.increment.x), wrap_coord(raw.increment.y), wrap_coord(raw.increment.z)};
   in.value = static_cast<VoxelValue>(raw.value & kValueMax);

@@ -3,6 +3,7 @@
 // stages and the scheduler, and the tests compare them with the paper's formulas.
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 namespace div2a::vp {
@@ -51,5 +52,24 @@ static_assert(kSlotRing > kStageFifoWrite + kStopSignalRegisters, "ring too smal
 constexpr std::uint32_t slot_of(std::uint64_t pipeline_cycle) {
   return static_cast<std::uint32_t>(pipeline_cycle & (kSlotRing - 1));
 }
+
+// A chip's per-access state, one slot per stage-1 cycle (Slot has a control vector `cv`).
+template <typename Slot>
+class SlotRing {
+ public:
+  Slot& operator[](std::uint64_t t) { return slots_[slot_of(t)]; }
+  const Slot& operator[](std::uint64_t t) const { return slots_[slot_of(t)]; }
+  // The vector the access in `stage` carries during pipeline cycle t (for waveforms).
+  auto stage_cv(std::uint64_t t, int stage) const {
+    return t + 1 >= static_cast<std::uint64_t>(stage) ? (*this)[t - static_cast<std::uint64_t>(stage - 1)].cv
+                                                      : decltype(Slot{}.cv){};
+  }
+  void clear() {  // every stage empty
+    for (Slot& s : slots_) s.cv = {};
+  }
+
+ private:
+  std::array<Slot, kSlotRing> slots_{};
+};
 
 }  // namespace div2a::vp

@@ -149,13 +149,9 @@ bool VoxelProcessor::push(const Instruction& in) {
   // The interface is distributed over the chips (3.2): each latches the operand fields it uses.
   const FixedPoint3 p{wrap_coord(in.point.x), wrap_coord(in.point.y), wrap_coord(in.point.z)};
   const FixedPoint3 d{wrap_coord(in.increment.x), wrap_coord(in.increment.y), wrap_coord(in.increment.z)};
-  auto wrap11 = [](std::int32_t v) {
-    return static_cast<std::int32_t>(((static_cast<std::uint32_t>(v) - static_cast<std::uint32_t>(kCoordIntMin)) &
-                                      ((1u << kCoordIntBits) - 1))) + kCoordIntMin;
-  };
   AgOperands a;
   a.op = in.op;
-  a.voxel = {wrap11(in.voxel.x), wrap11(in.voxel.y), wrap11(in.voxel.z)};
+  a.voxel = {wrap_int(in.voxel.x), wrap_int(in.voxel.y), wrap_int(in.voxel.z)};
   a.point_int = {coord_int(p.x), coord_int(p.y), coord_int(p.z)};
   a.inc_int = {coord_int(d.x), coord_int(d.y), coord_int(d.z)};
   ViOperands v;

@@ -8,10 +8,6 @@ int log2i(int v) {
   while ((1 << s) < v) ++s;
   return s;
 }
-// Integer parts are 11-bit two's complement registers (docs/arithmetic.md).
-std::int32_t wrap_int(std::int32_t v) {
-  return ((v - kCoordIntMin) & ((1 << kCoordIntBits) - 1)) + kCoordIntMin;
-}
 // Allowed-offset mask bits per axis: bit 0 offset -1, bit 1 offset 0, bit 2 offset +1.
 int mask_bit(int offset) { return 1 << (offset + 1); }
 }  // namespace

@@ -55,15 +55,13 @@ class AddressGenerator : public sc_core::sc_module {
   // false for a no-op (not kept here, or outside the cube). The same mapping as the pipeline's.
   bool store_address(const std::array<std::int32_t, 3>& v, int& bank, std::uint32_t& address) const;
   void clear_slots() {
-    for (Slot& s : slots_) s.cv = ControlVector{};
+    slots_.clear();
     segment_ended_ = gradient_error_acc_ = stop_in_ = false;
   }
 
   // Explicit pins, for the pin report (their widths are in chip_wires.hpp).
   // The control vector the access in `stage` carries during pipeline cycle t (for waveforms).
-  ControlVector stage_cv(std::uint64_t t, int stage) const {
-    return t + 1 >= static_cast<std::uint64_t>(stage) ? slot(t - static_cast<std::uint64_t>(stage - 1)).cv : ControlVector{};
-  }
+  ControlVector stage_cv(std::uint64_t t, int stage) const { return slots_.stage_cv(t, stage); }
 
   std::vector<PinGroup> pins() const;
 
@@ -82,8 +80,8 @@ class AddressGenerator : public sc_core::sc_module {
     bool own_point = false;                        // the base voxel is in an own subcube
     bool all_own = false;                          // the whole octet is in one own subcube
   };
-  Slot& slot(std::uint64_t t) { return slots_[slot_of(t)]; }
-  const Slot& slot(std::uint64_t t) const { return slots_[slot_of(t)]; }
+  Slot& slot(std::uint64_t t) { return slots_[t]; }
+  const Slot& slot(std::uint64_t t) const { return slots_[t]; }
   AxisClass compute_class(std::int32_t c) const;
   const AxisClass& classify(std::int32_t c) const { return axis_table_[static_cast<std::size_t>(c - kCoordIntMin)]; }
   int region_of(const AxisClass& x, const AxisClass& y, const AxisClass& z) const;
@@ -101,7 +99,7 @@ class AddressGenerator : public sc_core::sc_module {
 
   Controller controller_;
   RingFifo<AgOperands, kInstructionFifoDepth> fifo_;
-  std::array<Slot, kSlotRing> slots_{};
+  SlotRing<Slot> slots_;
 
   // Stage-1 registers: the current instruction's operands and ray point (integer parts).
   AgOperands current_{};

@@ -50,16 +50,14 @@ class SegmentInterpolator : public sc_core::sc_module {
   void flush_result() { results_.pop(); }
 
   void clear_slots() {
-    for (Slot& s : slots_) s.cv = ControlVector{};
+    slots_.clear();
   }
   Controller& controller() { return controller_; }
   const Controller& controller() const { return controller_; }
   const std::array<LutEntry, kSegmentCount>& lut() const { return lut_; }
 
   // The control vector the access in `stage` carries during pipeline cycle t (for waveforms).
-  ControlVector stage_cv(std::uint64_t t, int stage) const {
-    return t + 1 >= static_cast<std::uint64_t>(stage) ? slot(t - static_cast<std::uint64_t>(stage - 1)).cv : ControlVector{};
-  }
+  ControlVector stage_cv(std::uint64_t t, int stage) const { return slots_.stage_cv(t, stage); }
 
   std::vector<PinGroup> pins() const;
 
@@ -75,13 +73,13 @@ class SegmentInterpolator : public sc_core::sc_module {
     SegmentNumber segment = 0;
     SiRecord record;
   };
-  Slot& slot(std::uint64_t t) { return slots_[slot_of(t)]; }
-  const Slot& slot(std::uint64_t t) const { return slots_[slot_of(t)]; }
+  Slot& slot(std::uint64_t t) { return slots_[t]; }
+  const Slot& slot(std::uint64_t t) const { return slots_[t]; }
   void stage_lut(Slot& s);
 
   Controller controller_;
   RingFifo<SiOperands, kInstructionFifoDepth> fifo_;
-  std::array<Slot, kSlotRing> slots_{};
+  SlotRing<Slot> slots_;
   SiOperands current_{};
   std::array<std::uint16_t, 3> frac_{};
   std::array<LutEntry, kSegmentCount> lut_{};

@@ -69,16 +69,14 @@ class VoxelInterpolator : public sc_core::sc_module {
   void flush_result() { results_.pop(); }
 
   void clear_slots() {
-    for (Slot& s : slots_) s.cv = ControlVector{};
+    slots_.clear();
   }
   Controller& controller() { return controller_; }
   const Controller& controller() const { return controller_; }
   VoxelValue threshold() const { return threshold_; }
 
   // The control vector the access in `stage` carries during pipeline cycle t (for waveforms).
-  ControlVector stage_cv(std::uint64_t t, int stage) const {
-    return t + 1 >= static_cast<std::uint64_t>(stage) ? slot(t - static_cast<std::uint64_t>(stage - 1)).cv : ControlVector{};
-  }
+  ControlVector stage_cv(std::uint64_t t, int stage) const { return slots_.stage_cv(t, stage); }
 
   std::vector<PinGroup> pins() const;
 
@@ -106,8 +104,8 @@ class VoxelInterpolator : public sc_core::sc_module {
     std::array<std::uint32_t, 3> rem{}, quot{};
     std::array<bool, 3> sat{};
   };
-  Slot& slot(std::uint64_t t) { return slots_[slot_of(t)]; }
-  const Slot& slot(std::uint64_t t) const { return slots_[slot_of(t)]; }
+  Slot& slot(std::uint64_t t) { return slots_[t]; }
+  const Slot& slot(std::uint64_t t) const { return slots_[t]; }
   void stage13(Slot& s);
   void gradient_stage(int k, Slot& s);       // k = 1..16
   void normalization_stage(int k, Slot& s);  // k = 1..9
@@ -115,7 +113,7 @@ class VoxelInterpolator : public sc_core::sc_module {
 
   Controller controller_;
   RingFifo<ViOperands, kInstructionFifoDepth> fifo_;
-  std::array<Slot, kSlotRing> slots_{};
+  SlotRing<Slot> slots_;
 
   // stage 1: the fraction registers of the current point
   ViOperands current_{};
