@@ -67,6 +67,7 @@ add_library(div2a_voxel_processor
   models/voxel_processor/segment_interpolator/segment_interpolator.cpp
   models/voxel_processor/voxel_processor.cpp
   models/output/vcd_writer.cpp
+  models/output/trace_events.cpp
   models/timing/memory_path.cpp)
 target_link_libraries(div2a_voxel_processor PUBLIC div2a_common PkgConfig::SYSTEMC)
 target_compile_options(div2a_voxel_processor PRIVATE ${DIV2A_WARNINGS})
@@ -96,7 +97,7 @@ target_compile_options(div2a_machine PRIVATE ${DIV2A_WARNINGS})
 
 # Scenario files (JSON, nlohmann-json3-dev).
 find_package(nlohmann_json 3 CONFIG REQUIRED)
-add_library(div2a_scenario models/scenario/scenario.cpp)
+add_library(div2a_scenario models/scenario/scenario.cpp models/scenario/report.cpp)
 target_link_libraries(div2a_scenario PUBLIC div2a_machine nlohmann_json::nlohmann_json)
 target_compile_options(div2a_scenario PRIVATE ${DIV2A_WARNINGS})
 

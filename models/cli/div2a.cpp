@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <map>
 
@@ -27,6 +28,8 @@
 #include "golden/golden_renderer.hpp"
 #include "machine/div2a_machine.hpp"
 #include "output/image_io.hpp"
+#include "output/trace_events.hpp"
+#include "scenario/report.hpp"
 #include "scenario/scenario.hpp"
 #include "timing/memory_path.hpp"
 #include "voxel_processor/driver.hpp"
@@ -50,7 +53,7 @@ struct Options {
   double sram_ns = 20.0;
   bool vp_check = false;          // the voxel processor alone (golden against SystemC)
   int pixels = 256;
-  std::string out = "results/frame";
+  std::string out = "results/paper_machine";
   bool perspective = false, previewing = true, early = true;
   bool volume_given = false;
   bool threshold_given = false;
@@ -76,16 +79,18 @@ long parse_int(const char* key, const char* text, long lo, long hi) {
 
 void print_help() {
   std::printf(
-      "usage: div2a [--clen N] [--p P] [--ilv I] [--pixels W] [--volume head|sphere|marschner-lobb|smooth|random]\n"
-      "             [--perspective] [--no-previewing] [--no-early-termination] [--threshold T] [--out PREFIX]\n"
+      "usage: div2a run SCENARIO.json [--set key.path=value]... [--out DIR] [--no-progress]\n"
+      "       div2a validate SCENARIO.json [--set key.path=value]...\n"
+      "       div2a sweep SCENARIO.json [--out DIR] [--jobs N]\n"
+      "       div2a clocking [SCENARIO.json] [--set key.path=value]...\n"
+      "       div2a [--clen N] [--p P] [--ilv I] [--pixels W] [--volume head|sphere|marschner-lobb|smooth|random]\n"
+      "             [--perspective] [--no-previewing] [--no-early-termination] [--threshold T] [--out DIR]\n"
       "       div2a --nifti FILE [--labels FILE] [--remap-labels] ... (a real volume; clen follows from it)\n"
       "       div2a --vp-check [--clen N] [--p P] [--ilv I] [--proc K] [--rays R] [--seed S] [--vcd FILE]\n"
-      "       div2a --clocking [--sram-ns N]\n"
-      "       div2a run SCENARIO.json [--set key.path=value]... [--out PREFIX]; div2a validate SCENARIO.json\n"
-      "       div2a sweep SCENARIO.json [--out DIR] [--jobs N]\n"
-      "Renders one frame of the DIV2A machine (default: the paper's 256^3, p 16, 256^2 pixels on the\n"
-      "head phantom), checks it bit for bit against the golden renderer, writes PREFIX.exr, .png and\n"
-      "_stats.json (default results/frame) and prints the headline numbers.\n"
+      "Each subcommand has its own --help. Without one, div2a renders one frame of the DIV2A machine\n"
+      "(default: the paper's 256^3, p 16, 256^2 pixels on the head phantom), checks it bit for bit\n"
+      "against the golden renderer, writes DIR/frame.exr, frame.png and stats.json (default\n"
+      "results/paper_machine) and prints the headline numbers and a summary.\n"
       "--vp-check runs the voxel processor of image processor K on a generated volume, in the golden\n"
       "reference and in the SystemC model: loads it with store instructions, casts R rays\n"
       "(search, then trace1 from where the threshold is exceeded), compares every result record\n"
@@ -201,8 +206,88 @@ scenario::Scenario from_options(const Options& o) {
   return sc;
 }
 
-// One frame of the machine against the golden renderer, written out with its headline numbers.
-int run_frame(const scenario::Scenario& sc, const std::string& out) {
+// Results go to a staging directory next to DIR and move into DIR only when every file is
+// written, so that a failed run leaves no half-written results (docs/scenarios.md).
+class ResultDirectory {
+ public:
+  explicit ResultDirectory(const std::string& dir) : dir_(dir) {
+    namespace fs = std::filesystem;
+    const fs::path d(dir);
+    std::error_code ec;
+    if (fs::exists(d, ec)) {
+      if (!fs::is_directory(d, ec) || access(dir.c_str(), W_OK) != 0)
+        throw std::runtime_error("--out: " + dir + " is not a writable directory");
+    } else {
+      const fs::path parent = d.parent_path().empty() ? fs::path(".") : d.parent_path();
+      if (!fs::is_directory(parent, ec) || access(parent.c_str(), W_OK) != 0)
+        throw std::runtime_error("--out: the directory " + parent.string() + " does not exist or is not writable");
+    }
+    staging_ = dir + ".part-" + std::to_string(getpid());
+    fs::remove_all(staging_, ec);
+    if (!fs::create_directory(staging_, ec)) throw std::runtime_error("--out: cannot create " + staging_);
+  }
+  ~ResultDirectory() {
+    std::error_code ec;
+    if (!staging_.empty()) std::filesystem::remove_all(staging_, ec);
+  }
+  std::string staged(const std::string& file) const { return staging_ + "/" + file; }
+  std::string final_path(const std::string& file) const { return dir_ + "/" + file; }
+  // Moves the staged files into DIR (the whole directory at once when DIR is new).
+  void commit() {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (!fs::exists(dir_, ec)) {
+      fs::rename(staging_, dir_, ec);
+      if (ec) throw std::runtime_error("--out: cannot move the results into " + dir_);
+    } else {
+      for (const auto& e : fs::directory_iterator(staging_)) {
+        fs::rename(e.path(), fs::path(dir_) / e.path().filename(), ec);
+        if (ec) throw std::runtime_error("--out: cannot move " + e.path().filename().string() + " into " + dir_);
+      }
+      fs::remove(staging_, ec);
+    }
+    staging_.clear();
+  }
+
+ private:
+  std::string dir_, staging_;
+};
+
+// A progress line on stderr while a frame renders (only when stderr is a terminal).
+class ProgressBar {
+ public:
+  explicit ProgressBar(bool on) : on_(on && isatty(fileno(stderr))) {}
+  void phase(const char* what) {
+    if (on_) std::fprintf(stderr, "\r\033[K  %s ...", what);
+  }
+  void pixels(std::uint64_t done, std::uint64_t total) {
+    if (!on_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (!started_) {
+      start_ = now;
+      started_ = true;
+    }
+    const double s = std::chrono::duration<double>(now - start_).count();
+    const double rate = s > 0 ? done / s : 0.0;
+    const int width = 30, filled = total ? static_cast<int>(width * done / total) : 0;
+    std::fprintf(stderr, "\r\033[K  frame [%s%s] %llu of %llu pixels, %.0f pixels/s, %s left",
+                 std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                 std::string(static_cast<std::size_t>(width - filled), '.').c_str(),
+                 static_cast<unsigned long long>(done), static_cast<unsigned long long>(total), rate,
+                 rate > 0 ? (std::to_string(static_cast<long long>((total - done) / rate)) + " s").c_str() : "?");
+  }
+  void done() {
+    if (on_) std::fprintf(stderr, "\r\033[K");
+  }
+
+ private:
+  bool on_;
+  bool started_ = false;
+  std::chrono::steady_clock::time_point start_;
+};
+
+// One frame of the machine against the golden renderer, written to DIR with its statistics.
+int run_frame(const scenario::Scenario& sc, const std::string& out, bool progress = true) {
   const scenario::VolumeSpec& vs = sc.volume;
   // A volume from files fixes clen; read it first, so that a bad file fails at once.
   Volume from_file;
@@ -218,89 +303,93 @@ int run_frame(const scenario::Scenario& sc, const std::string& out) {
   machine::MachineParams mp = sc.machine;
   if (vs.kind == "nifti") mp.memory.clen = from_file.clen;
   const Geometry g = make_geometry(mp.memory);
-  // Fail before the long work if the results cannot be written.
-  const std::string::size_type slash = out.rfind('/');
-  const std::string dir = slash == std::string::npos ? "." : out.substr(0, slash == 0 ? 1 : slash);
-  if (access(dir.c_str(), W_OK) != 0)
-    throw std::runtime_error("--out: the directory " + dir + " does not exist or is not writable");
+  ResultDirectory results(out);  // fails before the long work if the results cannot be written
   const std::string source = vs.kind != "nifti" ? vs.kind : vs.file + (vs.labels.empty() ? "" : " + " + vs.labels);
   const int pixels = mp.render.view.width;
   std::printf("DIV2A machine: %d^3 %s, p %d, ilv %d (sclen %d), %dx%d pixels, %s view, previewing %s, early termination %s\n",
               g.clen, source.c_str(), g.p, g.ilv, g.sclen, pixels, pixels, mp.render.view.perspective ? "perspective" : "parallel",
               mp.render.previewing ? "on" : "off", mp.render.early_termination ? "on" : "off");
+  std::fflush(stdout);
+  ProgressBar bar(progress);
   const auto t0 = std::chrono::steady_clock::now();
+  bar.phase("golden renderer");
   const Volume volume = vs.kind != "nifti" ? generated_volume(vs, g.clen) : std::move(from_file);
   golden::RenderStats gs;
   const Image want = golden::render(volume, mp.render, &gs);
   const auto t1 = std::chrono::steady_clock::now();
+  bar.phase("loading the voxel processors");
   machine::Div2aMachine m("div2a", mp, volume);
+  std::unique_ptr<TraceRecorder> events;
+  if (sc.trace.events) {
+    TraceRecorder::Filter f;
+    f.processors = sc.trace.processors;
+    f.from_ns = sc.trace.from_us * 1e3;
+    f.to_ns = sc.trace.to_us * 1e3;
+    f.max_events = static_cast<std::uint64_t>(sc.trace.max_events);
+    events = std::make_unique<TraceRecorder>(f, g.p);
+    m.set_event_trace(events.get());
+  }
+  if (sc.trace.vcd)
+    m.enable_waveforms(results.staged("vp"), sc.trace.processors, static_cast<std::uint64_t>(sc.trace.vcd_from_cycle),
+                       static_cast<std::uint64_t>(sc.trace.vcd_cycles));
+  m.set_progress([&bar](std::uint64_t done, std::uint64_t total) { bar.pixels(done, total); });
   const auto t2 = std::chrono::steady_clock::now();
   const Image got = m.render_frame();
   const auto t3 = std::chrono::steady_clock::now();
+  bar.done();
   const machine::FrameStats& s = m.stats();
-  std::size_t differ = 0;
-  for (std::size_t i = 0; i < want.rgba.size(); ++i) differ += got.rgba[i] != want.rgba[i];
-  const bool conserved = s.rays_finished == s.rays_started && s.rays_started + s.background == s.pixels &&
-                         s.pixels_written_twice == 0 && s.messages_received == s.messages;
-  // What bounds the frame: the busiest DSP, voxel processor, link direction, or the bus.
-  // A DSP polling an empty result FIFO waits on its voxel processor: that is not DSP work.
-  double dsp = 0, dsp_wait = 0, vpt = 0, link = 0;
-  for (int i = 0; i < g.p; ++i) {
-    const auto& st = m.image_processor(i).stats();
-    if (st.dsp_busy.to_seconds() - st.dsp_polling.to_seconds() > dsp) {
-      dsp = st.dsp_busy.to_seconds() - st.dsp_polling.to_seconds();
-      dsp_wait = st.dsp_polling.to_seconds();
-    }
-    vpt = std::max(vpt, s.vp_busy_cycles[static_cast<std::size_t>(i)] * mp.vp_clock_period_ns * 1e-9);
-    if (g.p > 1)
-      for (int d = 0; d < 2; ++d) link = std::max(link, m.link(i).direction(d).busy_time.to_seconds());
-  }
-  const double bus = m.bus().busy_time().to_seconds(), frame = s.frame_time.to_seconds();
-  const char* bound = dsp >= vpt && dsp >= link && dsp >= bus ? "the ray tracing processors (DSPs)"
-                      : vpt >= link && vpt >= bus           ? "the voxel processors"
-                      : link >= bus                         ? "the ring links"
-                                                            : "the central bus";
-  std::printf("  frame: %.3f ms simulated = %.1f frames per second; bounded by %s\n", frame * 1e3,
-              frame > 0 ? 1.0 / frame : 0.0, bound);
+  scenario::RunCheck check;
+  for (std::size_t i = 0; i < want.rgba.size(); ++i) check.values_differing += got.rgba[i] != want.rgba[i];
+  check.bit_identical = check.values_differing == 0 && got.rgba.size() == want.rgba.size();
+  check.each_pixel_once = s.rays_finished == s.rays_started && s.rays_started + s.background == s.pixels &&
+                          s.pixels_written_twice == 0 && s.messages_received == s.messages;
+  check.points_previewed = gs.points_previewed;
+  check.points_shaded = gs.points_shaded;
+  const nlohmann::ordered_json stats = scenario::frame_statistics(sc, source, m, check);
+
+  const double frame = stats["frame_ms"].get<double>();
+  std::printf("  frame: %.3f ms simulated = %.1f frames per second; bounded by %s\n", frame,
+              stats["frames_per_second"].get<double>(), stats["bound_by"].get<std::string>().c_str());
+  const double vpt = stats["busiest_voxel_processor_ms"].get<double>();
   std::printf("  busiest: DSP %.3f ms of work (and %.3f ms polling its voxel processor), voxel processor %.3f ms (%.1f frames/s if it alone bounded), link %.3f ms, bus %.3f ms\n",
-              dsp * 1e3, dsp_wait * 1e3, vpt * 1e3, vpt > 0 ? 1.0 / vpt : 0.0, link * 1e3, bus * 1e3);
-  std::printf("  rays %llu started, %llu finished, %llu background; %llu ray messages, %llu hops; %llu points previewed, %llu shaded (golden)\n",
+              stats["busiest_dsp_work_ms"].get<double>(), stats["its_polling_ms"].get<double>(), vpt,
+              vpt > 0 ? 1e3 / vpt : 0.0, stats["busiest_link_ms"].get<double>(), stats["bus_ms"].get<double>());
+  std::printf("  rays %llu started, %llu finished, %llu background; %llu ray messages, %llu hops, %llu hand-overs within a processor; %llu points previewed, %llu shaded (golden)\n",
               static_cast<unsigned long long>(s.rays_started), static_cast<unsigned long long>(s.rays_finished),
               static_cast<unsigned long long>(s.background), static_cast<unsigned long long>(s.messages),
-              static_cast<unsigned long long>(s.hops), static_cast<unsigned long long>(gs.points_previewed),
-              static_cast<unsigned long long>(gs.points_shaded));
+              static_cast<unsigned long long>(s.hops), static_cast<unsigned long long>(s.local_handovers),
+              static_cast<unsigned long long>(gs.points_previewed), static_cast<unsigned long long>(gs.points_shaded));
+  std::printf("%s", scenario::summary(stats).c_str());
   std::printf("  loading (before the frame): %.1f ms, the volume's broadcast on the bus %.1f ms, the stores %.1f ms\n",
               s.load_time.to_seconds() * 1e3, s.broadcast_time.to_seconds() * 1e3,
               s.load_cycles * mp.vp_clock_period_ns * 1e-6);
   std::printf("  image: %s the golden renderer (%zu values differ); every pixel once: %s\n",
-              differ == 0 ? "bit-identical to" : "DIFFERENT from", differ, conserved ? "yes" : "NO");
+              check.bit_identical ? "bit-identical to" : "DIFFERENT from", check.values_differing,
+              check.each_pixel_once ? "yes" : "NO");
   std::printf("  wall time: golden %.2f s, machine load %.2f s, machine frame %.2f s\n",
               std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count(),
               std::chrono::duration<double>(t3 - t2).count());
-  write_exr(out + ".exr", got);
-  write_png(out + ".png", got);
-  std::string name;  // the volume's name, escaped for JSON
-  for (char c : source) {
-    if (c == '"' || c == '\\') name.push_back('\\');
-    if (static_cast<unsigned char>(c) >= 0x20) name.push_back(c);
+  std::vector<std::string> written = {"frame.exr", "frame.png", "stats.json"};
+  write_exr(results.staged("frame.exr"), got);
+  write_png(results.staged("frame.png"), got);
+  write_text_file(results.staged("stats.json"), stats.dump(2) + "\n");
+  if (events) {
+    const std::uint64_t bytes = events->write(results.staged("trace.json"));
+    std::printf("  trace: %llu events, %llu bytes%s\n", static_cast<unsigned long long>(events->events()),
+                static_cast<unsigned long long>(bytes),
+                events->dropped() ? (", " + std::to_string(events->dropped()) + " events over trace.max_events left out").c_str() : "");
+    written.push_back("trace.json");
   }
-  std::vector<char> json(4096 + name.size());
-  std::snprintf(json.data(), json.size(),
-                "{\n  \"clen\": %d, \"p\": %d, \"ilv\": %d, \"pixels\": %d, \"volume\": \"%s\",\n"
-                "  \"frame_ms\": %.6f, \"frames_per_second\": %.4f, \"bound_by\": \"%s\",\n"
-                "  \"busiest_dsp_work_ms\": %.6f, \"its_polling_ms\": %.6f, \"busiest_voxel_processor_ms\": %.6f, \"busiest_link_ms\": %.6f, \"bus_ms\": %.6f,\n"
-                "  \"rays_started\": %llu, \"rays_finished\": %llu, \"background\": %llu, \"messages\": %llu, \"hops\": %llu,\n"
-                "  \"load_ms\": %.6f, \"broadcast_ms\": %.6f, \"vp_clock_period_ns\": %.4f,\n"
-                "  \"bit_identical_to_golden\": %s, \"each_pixel_once\": %s\n}\n",
-                g.clen, g.p, g.ilv, pixels, name.c_str(), frame * 1e3, frame > 0 ? 1.0 / frame : 0.0, bound,
-                dsp * 1e3, dsp_wait * 1e3, vpt * 1e3, link * 1e3, bus * 1e3, static_cast<unsigned long long>(s.rays_started),
-                static_cast<unsigned long long>(s.rays_finished), static_cast<unsigned long long>(s.background),
-                static_cast<unsigned long long>(s.messages), static_cast<unsigned long long>(s.hops),
-                s.load_time.to_seconds() * 1e3, s.broadcast_time.to_seconds() * 1e3, mp.vp_clock_period_ns,
-                differ == 0 ? "true" : "false", conserved ? "true" : "false");
-  write_text_file(out + "_stats.json", json.data());
-  std::printf("  wrote %s.exr, %s.png, %s_stats.json\n", out.c_str(), out.c_str(), out.c_str());
-  return differ == 0 && conserved ? 0 : 1;
+  for (const auto& w : m.finish_waveforms()) {
+    const std::string file = w.first.substr(w.first.rfind('/') + 1);
+    std::printf("  waveform: %s, %llu bytes\n", file.c_str(), static_cast<unsigned long long>(w.second));
+    written.push_back(file);
+  }
+  results.commit();
+  std::string list;
+  for (const std::string& f : written) list += (list.empty() ? "" : ", ") + f;
+  std::printf("  wrote %s/: %s\n", out.c_str(), list.c_str());
+  return check.bit_identical && check.each_pixel_once ? 0 : 1;
 }
 
 // div2a sweep SCENARIO [--out DIR] [--jobs N]: every point of the scenario's "sweep" as a run of
@@ -346,7 +435,7 @@ int sweep_command(int argc, char** argv) {
   std::size_t next = 0, done = 0;
   auto launch = [&](std::size_t i) {
     const std::string prefix = dir + "/run" + std::to_string(i);
-    std::vector<std::string> args = {self, "run", file, "--out", prefix};
+    std::vector<std::string> args = {self, "run", file, "--out", prefix, "--no-progress"};
     for (const std::string& s : points[i]) {
       args.push_back("--set");
       args.push_back(s);
@@ -364,6 +453,7 @@ int sweep_command(int argc, char** argv) {
     }
     running[pid] = i;
   };
+  const auto sweep_start = std::chrono::steady_clock::now();
   while (done < points.size()) {
     while (next < points.size() && running.size() < static_cast<std::size_t>(jobs)) launch(next++);
     int st = 0;
@@ -373,11 +463,15 @@ int sweep_command(int argc, char** argv) {
     running.erase(pid);
     status[i] = WIFEXITED(st) ? WEXITSTATUS(st) : 128;
     ++done;
-    if (isatty(fileno(stderr))) std::fprintf(stderr, "\rsweep: %zu of %zu runs done", done, points.size());
+    if (isatty(fileno(stderr))) {
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - sweep_start).count();
+      std::fprintf(stderr, "\r\033[Ksweep: %zu of %zu runs done, %.1f runs/min, %.0f s left", done, points.size(),
+                   60.0 * done / el, el / done * (points.size() - done));
+    }
   }
   if (isatty(fileno(stderr))) std::fprintf(stderr, "\n");
   // One row per run: its parameters, its status and the frame's figures.
-  std::string csv = "run,parameters,status,vp_clock_period_ns,frame_ms,frames_per_second,bound_by,busiest_dsp_work_ms,busiest_voxel_processor_ms,busiest_link_ms,bus_ms,bit_identical_to_golden,error\n";
+  std::string csv = "run,parameters,status,vp_clock_period_ns,frame_ms,frames_per_second,bound_by,busiest_dsp_work_ms,busiest_voxel_processor_ms,busiest_link_ms,bus_ms,bus_utilisation,messages,bit_identical_to_golden,error\n";
   int failed = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     std::string params;
@@ -386,7 +480,7 @@ int sweep_command(int argc, char** argv) {
       if (c == '"') c = '\'';
     const std::string prefix = dir + "/run" + std::to_string(i);
     std::string row = std::to_string(i) + ",\"" + params + "\"," + (status[i] == 0 ? "ok" : "failed");
-    std::ifstream js(prefix + "_stats.json");
+    std::ifstream js(prefix + "/stats.json");
     nlohmann::json j;
     bool have = false;
     if (status[i] == 0 && js) {
@@ -399,7 +493,8 @@ int sweep_command(int argc, char** argv) {
     if (have) {
       row += "," + j["vp_clock_period_ns"].dump() + "," + j["frame_ms"].dump() + "," + j["frames_per_second"].dump() + "," + j["bound_by"].dump() + "," +
              j["busiest_dsp_work_ms"].dump() + "," + j["busiest_voxel_processor_ms"].dump() + "," +
-             j["busiest_link_ms"].dump() + "," + j["bus_ms"].dump() + "," + j["bit_identical_to_golden"].dump() + ",";
+             j["busiest_link_ms"].dump() + "," + j["bus_ms"].dump() + "," + j["bus"]["utilisation"].dump() + "," +
+             j["messages"].dump() + "," + j["bit_identical_to_golden"].dump() + ",";
     } else {
       ++failed;
       std::ifstream lg(prefix + ".log");
@@ -408,11 +503,11 @@ int sweep_command(int argc, char** argv) {
         if (line.rfind("div2a:", 0) == 0) last = line;
       for (char& c : last)
         if (c == '"' || c == ',') c = ' ';
-      row += ",,,,,,,,,,\"" + last + "\"";
+      row += ",,,,,,,,,,,,\"" + last + "\"";
     }
     csv += row + "\n";
-    std::remove((prefix + ".exr").c_str());  // a sweep keeps the figures, not every frame
-    std::remove((prefix + ".png").c_str());
+    std::remove((prefix + "/frame.exr").c_str());  // a sweep keeps the figures, not every frame
+    std::remove((prefix + "/frame.png").c_str());
   }
   write_text_file(dir + "/sweep.csv", csv);
   std::printf("sweep: %zu runs, %d failed; wrote %s/sweep.csv\n", points.size(), failed, dir.c_str());
@@ -425,20 +520,66 @@ int sweep_command(int argc, char** argv) {
   return failed == 0 ? 0 : 1;
 }
 
-// div2a run SCENARIO [--set key=value]... [--out PREFIX]; div2a validate SCENARIO [--set ...].
+// The clock each memory path allows (figures 3.7 and 3.8), for a scenario's SRAM and clock or
+// for the defaults: Tmin per option and corner, the scenario's slack, and Tmin against SRAM access
+// time (docs/clocking.md).
+void print_clocking_table(const machine::MachineParams& mp, bool from_scenario) {
+  const timing::MemoryPathDelays d = mp.delays();
+  print_clocking(mp.sram_access_ns);
+  if (from_scenario) {
+    const double tmin = timing::tmin_ns(d, mp.r3, mp.corner, mp.sram_access_ns);
+    std::printf("the scenario: figure %s, %s corner: Tmin %.2f ns, clock period %.2f ns (%.1f MHz), slack %.2f ns\n",
+                mp.r3 == vp::R3Placement::External ? "3.8 (R3 external)" : "3.7 (R3 inside the AG)",
+                timing::corner_name(mp.corner), tmin, mp.vp_clock_period_ns, 1e3 / mp.vp_clock_period_ns,
+                mp.vp_clock_period_ns - tmin);
+  }
+  std::printf("\nTmin (ns) against SRAM access time\n%8s %12s %12s %12s %12s\n", "SRAM ns", "3.8 max", "3.7 max",
+              "3.8 typical", "3.7 typical");
+  for (int ns = 10; ns <= 35; ns += 5) {
+    std::printf("%8d", ns);
+    for (timing::Corner c : {timing::Corner::Max, timing::Corner::Typical})
+      for (vp::R3Placement r : {vp::R3Placement::External, vp::R3Placement::InsideAddressGenerator})
+        std::printf(" %12.2f", timing::tmin_ns(d, r, c, ns));
+    std::printf("\n");
+  }
+  std::printf("(frames per second against SRAM access time: div2a sweep scenarios/sweep_sram.json)\n");
+}
+
+// div2a run|validate|clocking SCENARIO [--set key=value]... [--out DIR] [--no-progress].
 int scenario_command(int argc, char** argv) {
   const std::string cmd = argv[1];
-  if (argc < 3 || std::string(argv[2]) == "--help") {
-    std::printf("usage: div2a %s SCENARIO.json [--set key.path=value]...%s\n", cmd.c_str(),
-                cmd == "run" ? " [--out PREFIX]" : "");
-    std::printf("%s\n", cmd == "run" ? "Renders the scenario's frame on the machine and checks it against the golden renderer."
-                                      : "Checks the scenario (keys, types, ranges, joint rules) without running it.");
+  if (argc < 3 || std::string(argv[2]) == "--help" || std::string(argv[2]) == "-h") {
+    if (cmd == "run")
+      std::printf("usage: div2a run SCENARIO.json [--set key.path=value]... [--out DIR] [--no-progress]\n"
+                  "Renders the scenario's frame on the machine, checks it bit for bit against the golden renderer and\n"
+                  "writes DIR/frame.exr, frame.png, stats.json (docs/statistics.md) and, when the scenario's \"trace\"\n"
+                  "asks for them, trace.json (Chrome trace events) and vp<i>.vcd (default DIR: results/<scenario file>).\n"
+                  "A progress bar goes to stderr when it is a terminal. Exit 0: bit-identical and every pixel once;\n"
+                  "1: the check failed; 2: bad input.\n");
+    else if (cmd == "validate")
+      std::printf("usage: div2a validate SCENARIO.json [--set key.path=value]...\n"
+                  "Checks the scenario (keys, types, ranges, joint rules such as the subcube size and the memory\n"
+                  "path's timing) without running it. docs/scenarios.md lists every key.\n");
+    else
+      std::printf("usage: div2a clocking [SCENARIO.json] [--set key.path=value]...\n"
+                  "Prints Tmin of the memory path for figures 3.7 and 3.8 in each corner for the scenario's SRAM\n"
+                  "access time (default 20 ns), the scenario's clock period and slack, and Tmin against SRAM access\n"
+                  "time from 10 to 35 ns (docs/clocking.md).\n");
+    if (cmd == "clocking" && argc < 3) {
+      print_clocking_table(machine::MachineParams{}, false);
+      return 0;
+    }
     return argc < 3 ? 2 : 0;
   }
   std::vector<std::string> sets;
-  std::string out = "results/frame";
+  std::string out;
+  bool progress = true;
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
+    if (a == "--no-progress" && cmd == "run") {
+      progress = false;
+      continue;
+    }
     if (i + 1 >= argc) usage_error(a + ": needs a value (see div2a " + cmd + " --help)");
     if (a == "--set") sets.push_back(argv[++i]);
     else if (a == "--out" && cmd == "run") out = argv[++i];
@@ -451,7 +592,17 @@ int scenario_command(int argc, char** argv) {
                   sc.machine.memory.p, sc.machine.memory.ilv, sc.machine.render.view.width);
       return 0;
     }
-    return run_frame(sc, out);
+    if (cmd == "clocking") {
+      print_clocking_table(sc.machine, true);
+      return 0;
+    }
+    if (out.empty()) {  // results/<the scenario file's name>
+      std::string base = argv[2];
+      base = base.substr(base.rfind('/') == std::string::npos ? 0 : base.rfind('/') + 1);
+      if (base.size() > 5 && base.compare(base.size() - 5, 5, ".json") == 0) base.resize(base.size() - 5);
+      out = "results/" + base;
+    }
+    return run_frame(sc, out, progress);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "div2a: %s\n", e.what());
     return 2;
@@ -459,9 +610,11 @@ int scenario_command(int argc, char** argv) {
 }
 
 int sc_main(int argc, char** argv) {
-  if (argc > 1 && (std::string(argv[1]) == "run" || std::string(argv[1]) == "validate"))
-    return scenario_command(argc, argv);
-  if (argc > 1 && std::string(argv[1]) == "sweep") return sweep_command(argc, argv);
+  if (argc > 1) {
+    const std::string c = argv[1];
+    if (c == "run" || c == "validate" || c == "clocking") return scenario_command(argc, argv);
+    if (c == "sweep") return sweep_command(argc, argv);
+  }
   Options o = parse(argc, argv);
   if (o.clocking) {
     print_clocking(o.sram_ns);

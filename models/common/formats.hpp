@@ -193,9 +193,12 @@ struct ResultRecord {
   friend bool operator!=(const ResultRecord& a, const ResultRecord& b) { return !(a == b); }
 };
 
-// FIFO capacities (3.1).
+// FIFO capacities (3.1): the paper's depths, and the largest a scenario may choose, which the
+// status register's count fields (4 and 6 bits, docs/register-map.md) can still report.
 constexpr int kInstructionFifoDepth = 8;
 constexpr int kResultFifoDepth = 30;
+constexpr int kMaxInstructionFifoDepth = 15;
+constexpr int kMaxResultFifoDepth = 63;
 
 // Voxel memory (3.3): eight banks, bank number bz.by.bx from the coordinates' parities.
 constexpr int kBankCount = 8;

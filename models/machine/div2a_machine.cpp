@@ -1,5 +1,6 @@
 #include "machine/div2a_machine.hpp"
 
+#include <algorithm>
 #include <string>
 
 
@@ -18,7 +19,10 @@ Div2aMachine::Div2aMachine(sc_core::sc_module_name name, const MachineParams& pa
       params_(params),
       geometry_(make_geometry(params.memory)),
       bus_("central_bus", params.bus, make_geometry(params.memory).p,
-           [this](const RayMessage& m, const sc_core::sc_time& when) { central_processor_.frame_buffer_write(m, when); }),
+           [this](const RayMessage& m, const sc_core::sc_time& when) {
+             central_processor_.frame_buffer_write(m, when);
+             report_progress();
+           }),
       central_processor_("central_processor", params.render.view.width, params.render.view.height) {
   if (params.link.buffer_messages < 1 || params.link.buffer_messages > 1 << 20)
     throw ConfigError("link.buffer_messages", "must be from 1 to 1048576 (got " + std::to_string(params.link.buffer_messages) + ")");
@@ -46,6 +50,39 @@ Div2aMachine::Div2aMachine(sc_core::sc_module_name name, const MachineParams& pa
   const sc_core::sc_time stores(static_cast<double>(stats_.load_cycles) * params.vp_clock_period_ns, sc_core::SC_NS);
   stats_.load_time = stats_.broadcast_time > stores ? stats_.broadcast_time : stores;
   stats_.pixels = central_processor_.pixels();
+  stats_.handovers_by_ddist.assign(static_cast<std::size_t>(geometry_.p) + 1, 0);
+}
+
+void Div2aMachine::set_event_trace(TraceRecorder* t) {
+  events_ = t;
+  for (auto& ip : ips_) ip->voxel_processor.set_event_trace(t);
+  bus_.set_event_trace(t);
+}
+
+void Div2aMachine::enable_waveforms(const std::string& prefix, const std::vector<int>& processors,
+                                    std::uint64_t from_cycle, std::uint64_t cycles) {
+  for (int i = 0; i < geometry_.p; ++i) {
+    if (!processors.empty() && std::find(processors.begin(), processors.end(), i) == processors.end()) continue;
+    vp::VoxelProcessor& v = ips_[static_cast<std::size_t>(i)]->voxel_processor;
+    const std::string path = prefix + std::to_string(i) + ".vcd";
+    // The frame starts at the cycle the voxel processor reached by loading (its clock origin).
+    v.enable_tracing(path, v.cycle() + from_cycle, v.cycle() + from_cycle + cycles - 1);
+    waveforms_.emplace_back(i, path);
+  }
+}
+
+std::vector<std::pair<std::string, std::uint64_t>> Div2aMachine::finish_waveforms() {
+  std::vector<std::pair<std::string, std::uint64_t>> out;
+  for (const auto& w : waveforms_)
+    out.emplace_back(w.second, ips_[static_cast<std::size_t>(w.first)]->voxel_processor.finish_tracing());
+  waveforms_.clear();
+  return out;
+}
+
+void Div2aMachine::handover(int from, int to) {
+  const int d = ring_distance(from, to, geometry_.p);
+  ++stats_.handovers_by_ddist[static_cast<std::size_t>(d + geometry_.p / 2)];
+  if (d == 0) ++stats_.local_handovers;
 }
 
 void Div2aMachine::route(int from, RayMessage m) {
@@ -57,7 +94,14 @@ void Div2aMachine::route(int from, RayMessage m) {
   RingLink& l = links_[static_cast<std::size_t>(link)];
   l.acquire(dir);  // room at the next I/O processor (may wait)
   const sc_core::sc_time now = sc_core::sc_time_stamp();
-  const sc_core::sc_time arrival = l.send(dir, kRayMessageBytes, now);
+  sc_core::sc_time started;
+  const sc_core::sc_time arrival = l.send(dir, kRayMessageBytes, now, &started);
+  if (events_) {
+    const sc_core::sc_time crossing(kRayMessageBytes / params_.link.bytes_per_second, sc_core::SC_SEC);
+    events_->complete(from, dir == 0 ? TraceRecorder::kLinkUp : TraceRecorder::kLinkDown, "ray message",
+                      started.to_seconds() * 1e9, crossing.to_seconds() * 1e9, "pixel", m.pixel, "destination",
+                      static_cast<std::uint64_t>(m.destination));
+  }
   ++m.hops;
   ++stats_.hops;
   m.arrived_on_link = link;
@@ -76,8 +120,16 @@ Image Div2aMachine::render_frame() {
   for (const auto& ip : ips_) {
     busy0.push_back(ip->voxel_processor.issue_cycles());
     hold0.push_back(ip->voxel_processor.hold_cycles());
+    ip->voxel_processor.reset_statistics();
   }
+  progress_next_ = 0;
   sc_core::sc_start();
+  // Each voxel processor's clock runs to the frame's end, so that its statistics cover the frame.
+  stats_.vp.clear();
+  for (auto& ip : ips_) {
+    ip->voxel_processor.finish_at(central_processor_.last_write());
+    stats_.vp.push_back(ip->voxel_processor.statistics());
+  }
   stats_.vp_busy_cycles.clear();
   stats_.vp_hold_cycles.clear();
   for (std::size_t i = 0; i < ips_.size(); ++i) {

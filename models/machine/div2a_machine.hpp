@@ -3,7 +3,10 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <systemc>
@@ -25,6 +28,12 @@ struct FrameStats {
   sc_core::sc_time load_time = sc_core::SC_ZERO_TIME;       // the slower of the bus and the stores
   std::vector<std::uint64_t> vp_busy_cycles;            // per processor: cycles stage 1 was busy in the frame
   std::vector<std::uint64_t> vp_hold_cycles;            // per processor: cycles held by a full result FIFO
+  std::vector<vp::VoxelProcessorStats> vp;              // per processor, over the frame (docs/statistics.md)
+  // Segment hand-overs by the directed ring distance ddist (paper 2.4, Table 2.1) from the
+  // processor that finished a segment to the owner of the next one: index ddist + p/2. ddist 0
+  // (the next subcube is the processor's own) stays in the DSP's memory, off the ring.
+  std::vector<std::uint64_t> handovers_by_ddist;
+  std::uint64_t local_handovers = 0;
 };
 
 // The central processor (2.3): its frame buffer unit assembles the final values of the rays,
@@ -74,12 +83,29 @@ class Div2aMachine : public sc_core::sc_module {
     for (auto& ip : ips_) ip->voxel_processor.set_idle_skip(on);
   }
 
+  // Transaction trace of the frame (nullptr: off). Set before render_frame().
+  void set_event_trace(TraceRecorder* t);
+  TraceRecorder* event_trace() const { return events_; }
+  // VCD waveforms of the chosen voxel processors (empty: all) over `cycles` cycles from cycle
+  // `from_cycle` of the frame, into PREFIX<i>.vcd; finish_waveforms() closes them and returns the
+  // bytes of each. Set before render_frame().
+  void enable_waveforms(const std::string& prefix, const std::vector<int>& processors, std::uint64_t from_cycle,
+                        std::uint64_t cycles);
+  std::vector<std::pair<std::string, std::uint64_t>> finish_waveforms();
+  // Called now and then during render_frame() with the pixels done (finished or background) and
+  // the pixels in all (for a progress bar; at most every 1024 pixels).
+  void set_progress(std::function<void(std::uint64_t, std::uint64_t)> f) { progress_ = std::move(f); }
+
   // Used by the image processors.
+  void handover(int from, int to);                   // a segment's end: count its ddist
   void route(int from, RayMessage m);                 // hand a message to the ring at `from`
   void final_value(int from, const RayMessage& m);   // over the central bus to the frame buffer
   void release_link(const RayMessage& m);            // the message left the receiver's buffer
   void ray_started() { ++stats_.rays_started; }
-  void count_background() { ++stats_.background; }
+  void count_background() {
+    ++stats_.background;
+    report_progress();
+  }
 
  private:
   MachineParams params_;
@@ -89,6 +115,17 @@ class Div2aMachine : public sc_core::sc_module {
   CentralBus bus_;
   CentralProcessor central_processor_;
   FrameStats stats_;
+  TraceRecorder* events_ = nullptr;
+  std::vector<std::pair<int, std::string>> waveforms_;
+  std::function<void(std::uint64_t, std::uint64_t)> progress_;
+  std::uint64_t progress_next_ = 0;
+  void report_progress() {
+    const std::uint64_t done = central_processor_.finals() + stats_.background;
+    if (progress_ && done >= progress_next_) {
+      progress_next_ = done + 1024;
+      progress_(done, stats_.pixels);
+    }
+  }
 };
 
 }  // namespace div2a::machine

@@ -16,6 +16,8 @@ vp::VoxelProcessorParams vp_params(const MachineParams& p, int index) {
   q.sram_access_ns = p.sram_access_ns;
   q.r3 = p.r3;
   q.corner = p.corner;
+  q.instruction_fifo_depth = p.instruction_fifo_depth;
+  q.result_fifo_depth = p.result_fifo_depth;
   return q;
 }
 std::uint32_t coord_bits(FixedCoord c) { return static_cast<std::uint32_t>(c) & ((1u << kCoordBits) - 1); }
@@ -129,10 +131,33 @@ void RayTracingProcessor::forward_or_finish(RayMessage m, const FixedPoint3& nex
   }
   m.first = next;
   m.destination = render::owner(next, machine_.geometry().sclen, params_.memory.p);
+  machine_.handover(index_, m.destination);
+  if (m.destination == index_) {  // the next subcube is this processor's own: it stays in memory
+    m.arrived_on_link = -1;
+    inbox_.push_back(m);
+    return;
+  }
   send(m);
 }
 
+double RayTracingProcessor::local_ns() const {
+  return (sc_core::sc_time_stamp() + qk_.get_local_time()).to_seconds() * 1e9;
+}
+
 void RayTracingProcessor::segment(RayMessage m) {
+  TraceRecorder* const events = machine_.event_trace();
+  if (events) {  // the whole segment on the DSP's track: previewing, shading, the hand-over
+    const double start = local_ns();
+    const std::uint64_t records = stats_.records;
+    segment_work(m);
+    events->complete(index_, TraceRecorder::kDsp, "segment", start, local_ns() - start, "pixel", m.pixel, "records",
+                     stats_.records - records);
+    return;
+  }
+  segment_work(m);
+}
+
+void RayTracingProcessor::segment_work(RayMessage m) {
   ++stats_.segments;
   render::RayState& st = m.state;
   FixedPoint3 p = m.first;
@@ -181,6 +206,7 @@ void RayTracingProcessor::run() {
   // Ray initiation (2.2): the rays whose first point lies in one of this processor's subcubes.
   const render::ViewParams& v = params_.render.view;
   const int clen = params_.memory.clen, sclen = machine_.geometry().sclen;
+  const double initiation_start = local_ns();
   for (int y = 0; y < v.height; ++y)
     for (int x = 0; x < v.width; ++x) {
       const render::Ray ray = render::setup_ray(v, clen, x, y);
@@ -200,11 +226,14 @@ void RayTracingProcessor::run() {
       machine_.ray_started();
       inbox_.push_back(m);
     }
+  if (TraceRecorder* events = machine_.event_trace())
+    events->complete(index_, TraceRecorder::kDsp, "ray initiation", initiation_start, local_ns() - initiation_start,
+                     "rays", stats_.rays_started);
   for (;;) {
     while (!inbox_.empty()) {
       RayMessage m = inbox_.front();
       inbox_.pop_front();
-      if (m.hops > 0) work(params_.dsp.message_cycles);  // unpack a message from the ring
+      if (m.arrived_on_link >= 0) work(params_.dsp.message_cycles);  // unpack a message from the ring
       segment(m);
     }
     qk_.sync();

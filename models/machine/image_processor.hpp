@@ -55,6 +55,8 @@ class RayTracingProcessor : public sc_core::sc_module {
  private:
   void run();
   void segment(RayMessage m);
+  void segment_work(RayMessage m);
+  double local_ns() const;  // the DSP's own time (simulated time plus its quantum keeper's offset)
   void forward_or_finish(RayMessage m, const FixedPoint3& next);
   void send(RayMessage m);
   // DSP-side port accesses (paper 3.1 register map).

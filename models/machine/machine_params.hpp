@@ -46,6 +46,8 @@ struct MachineParams {
   double sram_access_ns = 20.0;
   vp::R3Placement r3 = vp::R3Placement::External;  // figure 3.8
   timing::Corner corner = timing::Corner::Max;
+  int instruction_fifo_depth = kInstructionFifoDepth;  // 3.1
+  int result_fifo_depth = kResultFifoDepth;            // 3.1
   timing::MemoryPathDelays delays() const { return timing::MemoryPathDelays{}; }  // docs/clocking.md
 };
 

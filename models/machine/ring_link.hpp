@@ -12,6 +12,7 @@
 #include <systemc>
 
 #include "machine/machine_params.hpp"
+#include "output/trace_events.hpp"
 
 namespace div2a::machine {
 
@@ -39,9 +40,11 @@ class RingLink {
   }
   // A message of `bytes` offered at `now` in direction 0 (towards higher numbers) or 1: returns
   // when it has arrived at the far end.
-  sc_core::sc_time send(int direction, int bytes, const sc_core::sc_time& now) {
+  // `started` (optional) receives the time the message began to cross.
+  sc_core::sc_time send(int direction, int bytes, const sc_core::sc_time& now, sc_core::sc_time* started = nullptr) {
     Direction& d = dir_[static_cast<std::size_t>(direction)];
     const sc_core::sc_time start = now > d.busy_until ? now : d.busy_until;
+    if (started) *started = start;
     const sc_core::sc_time transfer(bytes / params_.bytes_per_second, sc_core::SC_SEC);
     d.busy_until = start + transfer;
     d.busy_time += transfer;
@@ -96,10 +99,14 @@ class CentralBus : public sc_core::sc_module {
   }
   void request(int master, const RayMessage& m) {
     queues_[static_cast<std::size_t>(master)].push_back(Request{sc_core::sc_time_stamp(), seq_++, m});
+    if (++waiting_ > max_waiting_) max_waiting_ = waiting_;
     requested_.notify(sc_core::SC_ZERO_TIME);
   }
   sc_core::sc_time busy_time() const { return busy_time_; }
   std::uint64_t transfers() const { return transfers_; }
+  sc_core::sc_time waiting_time() const { return waiting_time_; }  // summed over transfers: request to grant
+  std::uint64_t max_waiting() const { return max_waiting_; }        // requests waiting at once, at most
+  void set_event_trace(TraceRecorder* t) { events_ = t; }
 
  private:
   struct Request {
@@ -129,7 +136,14 @@ class CentralBus : public sc_core::sc_module {
       const Request r = queues_[static_cast<std::size_t>(i)].front();
       queues_[static_cast<std::size_t>(i)].pop_front();
       last_ = i;
+      --waiting_;
       const sc_core::sc_time t = transfer_time(params_, kFinalValueBytes);
+      const sc_core::sc_time granted = sc_core::sc_time_stamp();
+      waiting_time_ += granted - r.when;
+      if (events_)
+        events_->complete(events_->processors(), i, "final value", granted.to_seconds() * 1e9, t.to_seconds() * 1e9,
+                          "pixel", r.message.pixel, "waited_ns",
+                          static_cast<std::uint64_t>((granted - r.when).to_seconds() * 1e9 + 0.5));
       sc_core::wait(t);
       busy_time_ += t;
       ++transfers_;
@@ -143,7 +157,9 @@ class CentralBus : public sc_core::sc_module {
   std::uint64_t seq_ = 0;
   sc_core::sc_event requested_;
   sc_core::sc_time busy_time_ = sc_core::SC_ZERO_TIME;
-  std::uint64_t transfers_ = 0;
+  sc_core::sc_time waiting_time_ = sc_core::SC_ZERO_TIME;
+  std::uint64_t transfers_ = 0, waiting_ = 0, max_waiting_ = 0;
+  TraceRecorder* events_ = nullptr;
 };
 
 }  // namespace div2a::machine

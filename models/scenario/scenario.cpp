@@ -135,7 +135,7 @@ Scenario load(const std::string& path, const std::vector<std::string>& overrides
   if (!root.is_object()) r.fail("(top level)", "must be an object");
   for (const std::string& o : overrides) apply_override(r, root, o);
   r.only(root, "", {"name", "purpose", "volume", "machine", "voxel_processor", "view", "render", "dsp", "link", "bus",
-                    "sweep"});
+                    "trace", "sweep"});
   if (root.contains("sweep")) {  // checked here, run by div2a sweep (sweep_points)
     const json& sw = root.at("sweep");
     if (!sw.is_object() || sw.empty()) r.fail("sweep", "must be an object of key.path: [values]", &sw);
@@ -162,7 +162,11 @@ Scenario load(const std::string& path, const std::vector<std::string>& overrides
   mp.memory.p = r.integer(m, "machine", "p", 16, 1, 128);
   mp.memory.ilv = r.integer(m, "machine", "ilv", 1, 1, 64);
 
-  const json& q = r.section(root, "voxel_processor", {"clock_period_ns", "sram_access_ns", "r3", "corner"});
+  const json& q = r.section(root, "voxel_processor", {"clock_period_ns", "sram_access_ns", "r3", "corner",
+                                                      "instruction_fifo_depth", "result_fifo_depth"});
+  mp.instruction_fifo_depth = r.integer(q, "voxel_processor", "instruction_fifo_depth", kInstructionFifoDepth, 1,
+                                        kMaxInstructionFifoDepth);
+  mp.result_fifo_depth = r.integer(q, "voxel_processor", "result_fifo_depth", kResultFifoDepth, 1, kMaxResultFifoDepth);
   // "tmin": the period the memory path allows for the placement, corner and SRAM (docs/clocking.md).
   const bool derive = q.contains("clock_period_ns") && q.at("clock_period_ns") == json("tmin");
   if (!derive) mp.vp_clock_period_ns = r.number(q, "voxel_processor", "clock_period_ns", 25.0, 1.0, 1000.0);
@@ -209,6 +213,26 @@ Scenario load(const std::string& path, const std::vector<std::string>& overrides
   mp.bus.arbitration = arb == "round-robin"      ? machine::Arbitration::RoundRobin
                        : arb == "fixed-priority" ? machine::Arbitration::FixedPriority
                                                  : machine::Arbitration::FirstComeFirstServed;
+  const json& t = r.section(root, "trace", {"events", "processors", "from_us", "to_us", "max_events", "vcd",
+                                           "vcd_from_cycle", "vcd_cycles"});
+  sc.trace.events = r.boolean(t, "trace", "events", false);
+  sc.trace.vcd = r.boolean(t, "trace", "vcd", false);
+  if (t.contains("processors")) {
+    const json& ps = t.at("processors");
+    if (!ps.is_array()) r.fail("trace.processors", "must be a list of processor numbers", &ps);
+    for (const json& e : ps) {
+      if (!e.is_number_integer() || e.get<long long>() < 0 || e.get<long long>() >= mp.memory.p)
+        r.fail("trace.processors", "each must be an integer from 0 to p-1 = " + std::to_string(mp.memory.p - 1), &e);
+      sc.trace.processors.push_back(e.get<int>());
+    }
+  }
+  sc.trace.from_us = r.number(t, "trace", "from_us", 0.0, 0.0, 1e12);
+  sc.trace.to_us = r.number(t, "trace", "to_us", 1e12, 0.0, 1e12);
+  if (sc.trace.to_us < sc.trace.from_us) r.fail("trace.to_us", "must not be below trace.from_us", &t.at("to_us"));
+  sc.trace.max_events = r.integer(t, "trace", "max_events", 5'000'000, 1, 100'000'000);
+  sc.trace.vcd_from_cycle = r.integer(t, "trace", "vcd_from_cycle", 0, 0, 2'000'000'000);
+  sc.trace.vcd_cycles = r.integer(t, "trace", "vcd_cycles", 2000, 1, 10'000'000);
+
   mp.render.lut = render::default_lut();
   if (sc.volume.kind == "marschner-lobb") mp.render.lut[1] = LutEntry{220, 200, 120, 40, 120};
 

@@ -24,10 +24,22 @@ struct VolumeSpec {
   unsigned seed = 1;
 };
 
+// What a run records besides its image and statistics (docs/traces.md).
+struct TraceSpec {
+  bool events = false;             // trace.json: Chrome trace-event format
+  std::vector<int> processors;     // which image processors (empty: all); the bus is always in
+  double from_us = 0, to_us = 1e12;  // the window of simulated time, from the frame's start
+  int max_events = 5'000'000;
+  bool vcd = false;                // vp<i>.vcd for each chosen processor
+  long long vcd_from_cycle = 0;    // voxel processor cycles from the frame's start
+  long long vcd_cycles = 2000;
+};
+
 struct Scenario {
   std::string name;
   VolumeSpec volume;
   machine::MachineParams machine;
+  TraceSpec trace;
 };
 
 // Reads `path`, applies the overrides ("key.path=value", the value in JSON or a bare string) and

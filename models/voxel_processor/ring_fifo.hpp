@@ -1,5 +1,6 @@
-// A fixed-capacity FIFO (the instruction FIFO copies of the three chips and the two halves of the
-// result FIFOs, paper 3.1). No allocation after construction.
+// A bounded FIFO (the instruction FIFO copies of the three chips and the two halves of the
+// result FIFOs, paper 3.1): storage for N entries, of which the first capacity() are used (a
+// scenario may choose a depth up to N). No allocation after construction.
 #pragma once
 
 #include <array>
@@ -10,23 +11,26 @@ namespace div2a::vp {
 template <typename T, int N>
 class RingFifo {
  public:
-  bool full() const { return count_ == N; }
+  void set_capacity(int c) { capacity_ = c < 1 ? 1 : c > N ? N : c; }
+  int capacity() const { return capacity_; }
+  bool full() const { return count_ == capacity_; }
   bool empty() const { return count_ == 0; }
   int size() const { return count_; }
   void push(const T& v) {  // callers check full() first: the hardware never overwrites
-    items_[static_cast<std::size_t>((head_ + count_) % N)] = v;
+    items_[static_cast<std::size_t>((head_ + count_) % capacity_)] = v;
     ++count_;
   }
   const T& front() const { return items_[static_cast<std::size_t>(head_)]; }
+  const T& back() const { return items_[static_cast<std::size_t>((head_ + count_ - 1) % capacity_)]; }
   void pop() {
     if (count_ == 0) return;
-    head_ = (head_ + 1) % N;
+    head_ = (head_ + 1) % capacity_;
     --count_;
   }
 
  private:
   std::array<T, N> items_{};
-  int head_ = 0, count_ = 0;
+  int capacity_ = N, head_ = 0, count_ = 0;
 };
 
 }  // namespace div2a::vp

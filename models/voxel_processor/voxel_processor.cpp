@@ -23,6 +23,12 @@ const Geometry& checked(const Geometry& g, const VoxelProcessorParams& p) {
   // period, or the model would compute what the hardware cannot (3.7).
   const std::string v = timing::setup_violation(p.delays, p.r3, p.corner, p.sram_access_ns, p.clock_period_ns);
   if (!v.empty()) throw ConfigError("clock_period_ns", v);
+  if (p.instruction_fifo_depth < 1 || p.instruction_fifo_depth > kMaxInstructionFifoDepth)
+    throw ConfigError("instruction_fifo_depth", "must be from 1 to " + std::to_string(kMaxInstructionFifoDepth) +
+                                                    " (got " + std::to_string(p.instruction_fifo_depth) + ")");
+  if (p.result_fifo_depth < 1 || p.result_fifo_depth > kMaxResultFifoDepth)
+    throw ConfigError("result_fifo_depth", "must be from 1 to " + std::to_string(kMaxResultFifoDepth) + " (got " +
+                                               std::to_string(p.result_fifo_depth) + ")");
   return g;
 }
 }  // namespace
@@ -40,6 +46,10 @@ VoxelProcessor::VoxelProcessor(sc_core::sc_module_name name, const VoxelProcesso
   for (int b = 0; b < kBankCount; ++b)
     banks_.push_back(std::make_unique<SramBank>(("bank" + std::to_string(b)).c_str(), geometry_.bank_depth,
                                                 params.sram_access_ns));
+  ag_.set_fifo_depth(params.instruction_fifo_depth);
+  vi_.set_fifo_depths(params.instruction_fifo_depth, params.result_fifo_depth);
+  si_.set_fifo_depths(params.instruction_fifo_depth, params.result_fifo_depth);
+  reset_statistics();
   tSocketP0.register_b_transport(this, &VoxelProcessor::b_transport);
   tSocketP1.register_b_transport(this, &VoxelProcessor::b_transport);
 }
@@ -67,8 +77,8 @@ void VoxelProcessor::enable_tracing(const std::string& path, std::uint64_t first
   t->sync_stop = w.add("sync_stop", 1);
   t->vi_stop = w.add("vi_stop", 1);
   t->carries = w.add("carries_vi_to_ag", 3);
-  t->instruction_fifo = w.add("instruction_fifo_fill", 4);
-  t->result_fifo = w.add("result_fifo_fill", 5);
+  t->instruction_fifo = w.add("instruction_fifo_fill", 4);  // 0..15
+  t->result_fifo = w.add("result_fifo_fill", 6);  // 0..63
   w.begin_scope("address_generator");  // stage 4 (the banks) shows the AG's copy
   for (int k = kStageIssue; k <= kStageMemory; ++k) {
     t->cv[static_cast<std::size_t>(k)] = w.add("stage" + std::to_string(k) + "_cv", ControlVector::kBits);
@@ -232,6 +242,9 @@ std::uint64_t VoxelProcessor::store_volume(const Volume& volume) {
   si_.controller().skip_issues(static_cast<std::uint32_t>(n));
   skip_idle_cycles(n);  // the stages past stage 4 do nothing for a store: as empty as idle ones
   busy_cycles_ += n;
+  stats_.instruction_fifo_empty -= n;  // they were issuing cycles, not idle ones
+  stats_.issuing += n;
+  stats_.instructions[static_cast<std::size_t>(Opcode::StoreBoth)] += n;
   last_access_t_ = t_ - 1;
   ever_issued_ = true;
   return n;
@@ -252,8 +265,11 @@ void VoxelProcessor::step() {
     upset_.reset();
   }
   ++cycle_;
+  ++stats_.instruction_fifo_fill[static_cast<std::size_t>(ag_.fifo_count())];
+  ++stats_.result_fifo_fill[static_cast<std::size_t>(vi_.result_count())];
   if (vi_.hold(t_)) {  // the result FIFO is full and a record waits: every stage holds (docs)
     ++hold_cycles_;
+    ++stats_.result_fifo_full;
     if (lockstep_check_) check_lockstep(IssueDecision{}, IssueDecision{}, IssueDecision{});
     if (trace_) trace_cycle(true, false, vi_.stop_out(), {0, 0, 0});
     return;
@@ -263,8 +279,13 @@ void VoxelProcessor::step() {
   const bool vi_stop = vi_.stop_out();
   const Stage13Outcome outcome = vi_.outcome_out();
   // Back to front, so that each stage reads what the stage before it held at the clock edge.
+  const int results_before = vi_.result_count();
   vi_.back_end(t);
   si_.back_end(t, outcome);
+  if (vi_.result_count() != results_before) {  // stage 38 wrote a record
+    ++stats_.records;
+    if (events_) trace_record(vi_.result_tail().flags);
+  }
   if (trace_) traced_command_ = r3_.q();  // what R3 drives in this cycle, for the waveform
   if (t >= kStageMemory - kStageIssue) {
     const MemoryCommand& cmd = r3_.q();
@@ -284,15 +305,29 @@ void VoxelProcessor::step() {
   r3_.clock();
   ag_.stage2(t);
   std::array<std::uint8_t, 3> carries{};
+  const bool in_instruction = ag_.controller().state().busy;
+  const bool waiting = ag_.fifo_count() > 0;
   const IssueDecision dv = vi_.stage1(t, sync_stop, carries);
   const IssueDecision da = ag_.stage1(t, sync_stop, carries);
   const IssueDecision ds = si_.stage1(t, sync_stop);
   if (lockstep_check_) check_lockstep(da, dv, ds);
   if (da.cv.valid()) {
     ++busy_cycles_;
+    ++stats_.issuing;
     last_access_t_ = t;
     ever_issued_ = true;
-    if (da.pop && issue_log_) issue_log_->push_back(IssueEvent{cycle_ - 1, static_cast<Opcode>(ag_.controller().state().op)});
+    if (da.pop) {
+      const Opcode op = static_cast<Opcode>(ag_.controller().state().op);
+      ++stats_.instructions[static_cast<std::size_t>(op)];
+      if (issue_log_) issue_log_->push_back(IssueEvent{cycle_ - 1, op});
+      if (events_) trace_issue(op);
+    }
+  } else if (in_instruction) {
+    ++stats_.within_instruction;
+  } else if (waiting) {
+    ++stats_.structural_hazard;
+  } else {
+    ++stats_.instruction_fifo_empty;
   }
   ag_.clock_stop_input(vi_stop);
   vi_.clock_outputs();
@@ -359,6 +394,53 @@ void VoxelProcessor::skip_idle_cycles(std::uint64_t n) {
   r3_.d() = MemoryCommand{};
   cycle_ += n;
   t_ += n;
+  stats_.instruction_fifo_empty += n;
+  stats_.instruction_fifo_fill[0] += n;
+  stats_.result_fifo_fill[static_cast<std::size_t>(vi_.result_count())] += n;
+}
+
+void VoxelProcessor::reset_statistics() {
+  stats_ = VoxelProcessorStats{};
+  stats_.instruction_fifo_fill.assign(static_cast<std::size_t>(params_.instruction_fifo_depth) + 1, 0);
+  stats_.result_fifo_fill.assign(static_cast<std::size_t>(params_.result_fifo_depth) + 1, 0);
+}
+
+namespace {
+const char* opcode_name(Opcode op) {
+  static const char* const names[kOpcodeCount] = {"store value", "store segment", "store", "read voxel",
+                                                   "resample", "resample with gradient", "search", "trace1",
+                                                   "trace2", "LUT read", "LUT write", "load threshold",
+                                                   "reset", "FIFO clock"};
+  return names[static_cast<std::size_t>(op)];
+}
+bool has_record(Opcode op) {
+  return op == Opcode::ReadVoxel || op == Opcode::Resample || op == Opcode::ResampleGradient || op == Opcode::Search ||
+         op == Opcode::Trace1 || op == Opcode::Trace2 || op == Opcode::LutRead;
+}
+bool is_ray(Opcode op) { return op == Opcode::Search || op == Opcode::Trace1 || op == Opcode::Trace2; }
+}  // namespace
+
+void VoxelProcessor::trace_issue(Opcode op) {
+  const std::uint64_t c = cycle_ - 1;
+  if (!has_record(op)) {  // its one access leaves the pipeline at stage 38
+    events_->complete(params_.processor, TraceRecorder::kVoxelProcessor, opcode_name(op), cycle_ns(c),
+                      kStageFifoWrite * params_.clock_period_ns, "cycle", c);
+    return;
+  }
+  if (open_count_ == open_.size()) return;  // cannot happen: the FIFO and pipeline hold fewer
+  open_[(open_head_ + open_count_++) % open_.size()] = OpenInstruction{c, op};
+}
+
+void VoxelProcessor::trace_record(std::uint8_t flags) {
+  if (open_count_ == 0) return;
+  const OpenInstruction& o = open_[open_head_];
+  if (is_ray(o.op) && !(flags & kFlagEndOfSegment)) return;  // a point record: the instruction goes on
+  const std::uint64_t end = cycle_;  // the record is in the FIFO at the end of this cycle
+  events_->complete(params_.processor, TraceRecorder::kVoxelProcessor, opcode_name(o.op), cycle_ns(o.issue_cycle),
+                    static_cast<double>(end - o.issue_cycle) * params_.clock_period_ns, "cycle", o.issue_cycle,
+                    "cycles", end - o.issue_cycle);
+  open_head_ = (open_head_ + 1) % open_.size();
+  --open_count_;
 }
 
 void VoxelProcessor::align_clock_to_now() {

@@ -20,6 +20,7 @@
 #include "common/config.hpp"
 #include "common/formats.hpp"
 #include "common/volume.hpp"
+#include "output/trace_events.hpp"
 #include "output/vcd_writer.hpp"
 #include "timing/memory_path.hpp"
 #include "voxel_processor/address_generator/address_generator.hpp"
@@ -38,6 +39,24 @@ struct VoxelProcessorParams {
   R3Placement r3 = R3Placement::External;  // figure 3.8
   timing::Corner corner = timing::Corner::Max;  // the corner the clock period must meet
   timing::MemoryPathDelays delays;              // docs/clocking.md
+  int instruction_fifo_depth = kInstructionFifoDepth;  // 3.1: 8 (up to kMaxInstructionFifoDepth)
+  int result_fifo_depth = kResultFifoDepth;            // 3.1: 30 (up to kMaxResultFifoDepth)
+};
+
+// What the voxel processor did since reset_statistics() (docs/statistics.md). Every clock cycle
+// is counted once, under what stage 1 did in it.
+struct VoxelProcessorStats {
+  std::uint64_t issuing = 0;                 // stage 1 held an access
+  std::uint64_t within_instruction = 0;      // an instruction in progress made no access (stop signal, search's end)
+  std::uint64_t structural_hazard = 0;       // an instruction waited in the FIFO for the scheduler
+  std::uint64_t result_fifo_full = 0;        // every stage held: the result FIFO was full
+  std::uint64_t instruction_fifo_empty = 0;  // nothing to issue
+  std::vector<std::uint64_t> instruction_fifo_fill, result_fifo_fill;  // cycles at each fill level
+  std::array<std::uint64_t, kOpcodeCount> instructions{};             // issued, by opcode
+  std::uint64_t records = 0;                                           // written into the result FIFO
+  std::uint64_t cycles() const {
+    return issuing + within_instruction + structural_hazard + result_fifo_full + instruction_fifo_empty;
+  }
 };
 
 // One instruction's way through stage 1, for timing tests and traces.
@@ -91,6 +110,10 @@ class VoxelProcessor : public sc_core::sc_module {
   std::uint64_t cycle() const { return cycle_; }
   std::uint64_t hold_cycles() const { return hold_cycles_; }
   std::uint64_t issue_cycles() const { return busy_cycles_; }
+  const VoxelProcessorStats& statistics() const { return stats_; }
+  void reset_statistics();
+  // Runs the clock up to simulated time `now` (the end of a frame), so that the statistics cover it.
+  void finish_at(const sc_core::sc_time& now) { catch_up(now); }
 
   // ---- Observation, checking, faults ----
   void set_issue_log(std::vector<IssueEvent>* log) { issue_log_ = log; }
@@ -105,6 +128,11 @@ class VoxelProcessor : public sc_core::sc_module {
   const Geometry& geometry() const { return geometry_; }
   const VoxelProcessorParams& params() const { return params_; }
   VoxelValue threshold() const { return vi_.threshold(); }
+
+  // Transaction trace: each instruction from its first access in stage 1 to the write of its
+  // closing record into the result FIFO (instructions without a record: to stage 38), on track
+  // `processor` of the recorder. nullptr turns it off (one test per issue and record).
+  void set_event_trace(TraceRecorder* recorder) { events_ = recorder; }
 
   // Waveforms: from now on, cycles first..last (inclusive) go to a VCD file. The file is
   // finished by finish_tracing() or the destructor. Tracing off costs one test per cycle.
@@ -155,6 +183,20 @@ class VoxelProcessor : public sc_core::sc_module {
     int bit;
   };
   std::optional<Upset> upset_;
+
+  VoxelProcessorStats stats_;
+  TraceRecorder* events_ = nullptr;
+  struct OpenInstruction {
+    std::uint64_t issue_cycle;
+    Opcode op;
+  };
+  std::array<OpenInstruction, 128> open_{};  // issued, closing record not yet written (a ring)
+  std::size_t open_head_ = 0, open_count_ = 0;
+  void trace_issue(Opcode op);
+  void trace_record(std::uint8_t flags);
+  double cycle_ns(std::uint64_t cycle) const {
+    return (static_cast<double>(cycle) - static_cast<double>(cycle_origin_)) * params_.clock_period_ns;
+  }
 
   std::unique_ptr<TraceState> trace_;
   MemoryCommand traced_command_{};

@@ -36,6 +36,7 @@ class AddressGenerator : public sc_core::sc_module {
   // Instruction FIFO copy (the interface is distributed over the three chips, 3.2).
   bool fifo_full() const { return fifo_.full(); }
   int fifo_count() const { return fifo_.size(); }
+  void set_fifo_depth(int instructions) { fifo_.set_capacity(instructions); }
   void push(const AgOperands& op) { fifo_.push(op); }
 
   // One pipeline cycle, in the order the top level calls them.
@@ -98,7 +99,7 @@ class AddressGenerator : public sc_core::sc_module {
   std::array<std::array<std::int8_t, 3>, 27> region_offsets_{};  // region -> (dx, dy, dz)
 
   Controller controller_;
-  RingFifo<AgOperands, kInstructionFifoDepth> fifo_;
+  RingFifo<AgOperands, kMaxInstructionFifoDepth> fifo_;
   SlotRing<Slot> slots_;
 
   // Stage-1 registers: the current instruction's operands and ray point (integer parts).

@@ -39,6 +39,10 @@ class SegmentInterpolator : public sc_core::sc_module {
 
   bool fifo_full() const { return fifo_.full(); }
   void push(const SiOperands& op) { fifo_.push(op); }
+  void set_fifo_depths(int instructions, int results) {
+    fifo_.set_capacity(instructions);
+    results_.set_capacity(results);
+  }
 
   void back_end(std::uint64_t t, const Stage13Outcome& vi_outcome);
   void memory_input(std::uint64_t t, const MemoryCommand& ag, const BankData& data);
@@ -78,14 +82,14 @@ class SegmentInterpolator : public sc_core::sc_module {
   void stage_lut(Slot& s);
 
   Controller controller_;
-  RingFifo<SiOperands, kInstructionFifoDepth> fifo_;
+  RingFifo<SiOperands, kMaxInstructionFifoDepth> fifo_;
   SlotRing<Slot> slots_;
   SiOperands current_{};
   std::array<std::uint16_t, 3> frac_{};
   std::array<LutEntry, kSegmentCount> lut_{};
   SiRecord centre_{};          // the gradient centre's segment and entry, for the 7th access
   bool centre_error_ = false;
-  RingFifo<SiRecord, kResultFifoDepth> results_;
+  RingFifo<SiRecord, kMaxResultFifoDepth> results_;
 };
 
 }  // namespace div2a::vp

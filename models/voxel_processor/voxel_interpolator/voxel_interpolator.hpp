@@ -65,6 +65,12 @@ class VoxelInterpolator : public sc_core::sc_module {
 
   // Result FIFO (VI half).
   int result_count() const { return results_.size(); }
+  int result_capacity() const { return results_.capacity(); }
+  const ViRecord& result_tail() const { return results_.back(); }
+  void set_fifo_depths(int instructions, int results) {
+    fifo_.set_capacity(instructions);
+    results_.set_capacity(results);
+  }
   const ViRecord& result_head() const { return results_.front(); }
   void flush_result() { results_.pop(); }
 
@@ -112,7 +118,7 @@ class VoxelInterpolator : public sc_core::sc_module {
   void end_record(Slot& s, std::uint8_t flags, VoxelValue value, bool stop);
 
   Controller controller_;
-  RingFifo<ViOperands, kInstructionFifoDepth> fifo_;
+  RingFifo<ViOperands, kMaxInstructionFifoDepth> fifo_;
   SlotRing<Slot> slots_;
 
   // stage 1: the fraction registers of the current point
@@ -134,7 +140,7 @@ class VoxelInterpolator : public sc_core::sc_module {
   std::array<std::uint64_t, 4> gradient_launch_{};
   int gradients_active_ = 0;
   // result FIFO, VI half
-  RingFifo<ViRecord, kResultFifoDepth> results_;
+  RingFifo<ViRecord, kMaxResultFifoDepth> results_;
 };
 
 }  // namespace div2a::vp

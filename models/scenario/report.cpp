@@ -1,0 +1,226 @@
+#include "scenario/report.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace div2a::scenario {
+
+using nlohmann::ordered_json;
+
+namespace {
+const char* opcode_key(int op) {
+  static const char* const names[kOpcodeCount] = {"store_value", "store_segment", "store", "read_voxel", "resample",
+                                                  "resample_gradient", "search", "trace1", "trace2", "lut_read",
+                                                  "lut_write", "load_threshold", "reset", "fifo_clock"};
+  return names[op];
+}
+double ms(const sc_core::sc_time& t) { return t.to_seconds() * 1e3; }
+double ratio(double a, double b) { return b > 0 ? a / b : 0.0; }
+// Rounded to 6 significant digits: JSON numbers that read well and compare equal across runs.
+double r6(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return std::strtod(b, nullptr);
+}
+template <typename T>
+ordered_json min_mean_max(const std::vector<T>& v) {
+  if (v.empty()) return ordered_json::object();
+  double sum = 0;
+  for (const T& x : v) sum += static_cast<double>(x);
+  const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+  const double mean = sum / static_cast<double>(v.size());
+  return ordered_json{{"min", r6(static_cast<double>(*lo))}, {"mean", r6(mean)}, {"max", r6(static_cast<double>(*hi))},
+                      {"max_over_mean", r6(ratio(static_cast<double>(*hi), mean))}};
+}
+}  // namespace
+
+ordered_json frame_statistics(const Scenario& sc, const std::string& source, machine::Div2aMachine& m,
+                              const RunCheck& check) {
+  const machine::MachineParams& mp = sc.machine;
+  const Geometry& g = m.geometry();
+  const machine::FrameStats& s = m.stats();
+  const double frame_ms = ms(s.frame_time);
+  const double period = mp.vp_clock_period_ns;
+
+  // Per processor: the voxel processor, the DSP.
+  ordered_json vps = ordered_json::array(), dsps = ordered_json::array();
+  double dsp_work = 0, dsp_wait = 0, vp_busy = 0;
+  std::vector<std::uint64_t> rays, segments, vp_issuing;
+  std::vector<double> dsp_busy_fraction;
+  for (int i = 0; i < g.p; ++i) {
+    const vp::VoxelProcessorStats& v = s.vp[static_cast<std::size_t>(i)];
+    const double cycles = static_cast<double>(v.cycles());
+    ordered_json by_op = ordered_json::object();
+    for (int op = 0; op < kOpcodeCount; ++op)
+      if (v.instructions[static_cast<std::size_t>(op)]) by_op[opcode_key(op)] = v.instructions[static_cast<std::size_t>(op)];
+    vps.push_back(ordered_json{
+        {"processor", i},
+        {"cycles", v.cycles()},
+        {"utilisation", r6(ratio(static_cast<double>(v.issuing), cycles))},
+        {"cycles_by_cause",
+         {{"issuing", v.issuing},
+          {"within_instruction", v.within_instruction},
+          {"structural_hazard", v.structural_hazard},
+          {"result_fifo_full", v.result_fifo_full},
+          {"instruction_fifo_empty", v.instruction_fifo_empty}}},
+        {"instruction_fifo_occupancy", v.instruction_fifo_fill},
+        {"result_fifo_occupancy", v.result_fifo_fill},
+        {"instructions", by_op},
+        {"records", v.records}});
+    vp_busy = std::max(vp_busy, static_cast<double>(v.issuing) * period * 1e-6);
+    vp_issuing.push_back(v.issuing);
+
+    const machine::ImageProcessorStats& d = m.image_processor(i).stats();
+    const double work = ms(d.dsp_busy) - ms(d.dsp_polling);
+    if (work > dsp_work) {
+      dsp_work = work;
+      dsp_wait = ms(d.dsp_polling);
+    }
+    dsp_busy_fraction.push_back(ratio(work, frame_ms));
+    rays.push_back(d.rays_started);
+    segments.push_back(d.segments);
+    dsps.push_back(ordered_json{{"processor", i},
+                                {"busy_ms", r6(ms(d.dsp_busy))},
+                                {"polling_ms", r6(ms(d.dsp_polling))},
+                                {"busy_fraction", r6(ratio(work, frame_ms))},
+                                {"rays_started", d.rays_started},
+                                {"segments", d.segments},
+                                {"searches", d.searches},
+                                {"traces", d.traces},
+                                {"records_read", d.records},
+                                {"messages_sent", d.messages_sent},
+                                {"messages_forwarded", d.messages_forwarded},
+                                {"messages_received", d.messages_received},
+                                {"inbox_peak", d.inbox_peak},
+                                {"final_values", d.finals}});
+  }
+
+  // Links: link i joins P_i and P_(i+1); direction "up" goes towards higher numbers.
+  ordered_json links = ordered_json::array();
+  double link_busy = 0;
+  if (g.p > 1)
+    for (int i = 0; i < g.p; ++i) {
+      ordered_json dirs = ordered_json::array();
+      for (int dir = 0; dir < 2; ++dir) {
+        const machine::RingLink::Direction& l = m.link(i).direction(dir);
+        link_busy = std::max(link_busy, ms(l.busy_time));
+        dirs.push_back(ordered_json{{"direction", dir == 0 ? "up" : "down"},
+                                    {"from", dir == 0 ? i : (i + 1) % g.p},
+                                    {"to", dir == 0 ? (i + 1) % g.p : i},
+                                    {"messages", l.messages},
+                                    {"busy_ms", r6(ms(l.busy_time))},
+                                    {"utilisation", r6(ratio(ms(l.busy_time), frame_ms))},
+                                    {"queued_ms", r6(ms(l.queued_time))},
+                                    {"mean_queueing_ns", r6(ratio(ms(l.queued_time) * 1e6, static_cast<double>(l.messages)))},
+                                    {"stalls_for_buffer_room", l.stalls}});
+      }
+      links.push_back(ordered_json{{"link", i}, {"directions", dirs}});
+    }
+
+  const double bus_ms = ms(m.bus().busy_time());
+  const char* bound = dsp_work >= vp_busy && dsp_work >= link_busy && dsp_work >= bus_ms ? "the ray tracing processors (DSPs)"
+                      : vp_busy >= link_busy && vp_busy >= bus_ms                        ? "the voxel processors"
+                      : link_busy >= bus_ms                                              ? "the ring links"
+                                                                                         : "the central bus";
+
+  // Hand-overs by ddist, with the paper's Table 2.1 for p = 16 (neighbours by type at each distance).
+  ordered_json ddist = ordered_json::object();
+  {
+    ordered_json values = ordered_json::array(), counts = ordered_json::array();
+    for (int d = -g.p / 2; d <= g.p / 2; ++d) {
+      const std::uint64_t c = s.handovers_by_ddist[static_cast<std::size_t>(d + g.p / 2)];
+      if (c == 0 && (d < -3 || d > 3)) continue;
+      values.push_back(d);
+      counts.push_back(c);
+    }
+    ddist["ddist"] = values;
+    ddist["handovers"] = counts;
+    ddist["local_handovers"] = s.local_handovers;
+    if (g.p == 16)
+      ddist["paper_table_2_1"] = ordered_json{{"ddist", {-3, -2, -1, 0, 1, 2, 3}},
+                                              {"face", {0, 0, 3, 0, 3, 0, 0}},
+                                              {"edge", {0, 3, 0, 6, 0, 3, 0}},
+                                              {"vertex", {1, 0, 3, 0, 3, 0, 1}}};
+  }
+
+  ordered_json j;
+  j["scenario"] = sc.name;
+  j["volume"] = source;
+  j["clen"] = g.clen;
+  j["p"] = g.p;
+  j["ilv"] = g.ilv;
+  j["sclen"] = g.sclen;
+  j["pixels"] = mp.render.view.width;
+  j["vp_clock_period_ns"] = r6(period);
+  j["sram_access_ns"] = r6(mp.sram_access_ns);
+  j["r3"] = mp.r3 == vp::R3Placement::External ? "external" : "inside";
+  j["instruction_fifo_depth"] = mp.instruction_fifo_depth;
+  j["result_fifo_depth"] = mp.result_fifo_depth;
+  j["frame_ms"] = r6(frame_ms);
+  j["frames_per_second"] = r6(ratio(1e3, frame_ms));
+  j["bound_by"] = bound;
+  j["busiest_dsp_work_ms"] = r6(dsp_work);
+  j["its_polling_ms"] = r6(dsp_wait);
+  j["busiest_voxel_processor_ms"] = r6(vp_busy);
+  j["busiest_link_ms"] = r6(link_busy);
+  j["bus_ms"] = r6(bus_ms);
+  j["rays_started"] = s.rays_started;
+  j["rays_finished"] = s.rays_finished;
+  j["background"] = s.background;
+  j["messages"] = s.messages;
+  j["hops"] = s.hops;
+  j["load_ms"] = r6(ms(s.load_time));
+  j["broadcast_ms"] = r6(ms(s.broadcast_time));
+  j["bit_identical_to_golden"] = check.bit_identical;
+  j["values_differing"] = check.values_differing;
+  j["each_pixel_once"] = check.each_pixel_once;
+  j["golden_points_previewed"] = check.points_previewed;
+  j["golden_points_shaded"] = check.points_shaded;
+  j["bus"] = ordered_json{{"transfers", m.bus().transfers()},
+                          {"busy_ms", r6(bus_ms)},
+                          {"utilisation", r6(ratio(bus_ms, frame_ms))},
+                          {"waiting_ms", r6(ms(m.bus().waiting_time()))},
+                          {"mean_wait_ns", r6(ratio(ms(m.bus().waiting_time()) * 1e6, static_cast<double>(m.bus().transfers())))},
+                          {"max_waiting", m.bus().max_waiting()}};
+  j["load_balance"] = ordered_json{{"rays_started", min_mean_max(rays)},
+                                   {"segments", min_mean_max(segments)},
+                                   {"voxel_processor_issuing_cycles", min_mean_max(vp_issuing)},
+                                   {"dsp_busy_fraction", min_mean_max(dsp_busy_fraction)}};
+  j["handovers_by_ddist"] = ddist;
+  j["voxel_processors"] = vps;
+  j["dsps"] = dsps;
+  j["links"] = links;
+  return j;
+}
+
+std::string summary(const ordered_json& j) {
+  char b[2048];
+  std::string out;
+  auto mm = [&](const char* a, const char* k) { return j["load_balance"][a][k].get<double>(); };
+  double vp_util_max = 0, vp_util_sum = 0, link_util = 0, hazard = 0, full = 0, cycles = 0;
+  for (const auto& v : j["voxel_processors"]) {
+    const double u = v["utilisation"].get<double>();
+    vp_util_max = std::max(vp_util_max, u);
+    vp_util_sum += u;
+    hazard += v["cycles_by_cause"]["structural_hazard"].get<double>() + v["cycles_by_cause"]["within_instruction"].get<double>();
+    full += v["cycles_by_cause"]["result_fifo_full"].get<double>();
+    cycles += v["cycles"].get<double>();
+  }
+  for (const auto& l : j["links"])
+    for (const auto& d : l["directions"]) link_util = std::max(link_util, d["utilisation"].get<double>());
+  const double n = static_cast<double>(j["voxel_processors"].size());
+  std::snprintf(b, sizeof b,
+                "  utilisation: voxel processors %.1f%% mean, %.1f%% busiest (of their cycles %.2f%% waiting inside "
+                "or between instructions, %.2f%% held by a full result FIFO); DSPs %.1f%% mean, %.1f%% busiest; "
+                "busiest link direction %.1f%%; bus %.1f%%\n"
+                "  load balance: rays started per processor %g to %g (max/mean %.2f), segments %g to %g (max/mean %.2f)\n",
+                100 * vp_util_sum / n, 100 * vp_util_max, 100 * ratio(hazard, cycles), 100 * ratio(full, cycles),
+                100 * mm("dsp_busy_fraction", "mean"), 100 * mm("dsp_busy_fraction", "max"), 100 * link_util,
+                100 * j["bus"]["utilisation"].get<double>(), mm("rays_started", "min"), mm("rays_started", "max"),
+                mm("rays_started", "max_over_mean"), mm("segments", "min"), mm("segments", "max"),
+                mm("segments", "max_over_mean"));
+  out += b;
+  return out;
+}
+
+}  // namespace div2a::scenario
