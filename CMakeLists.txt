@@ -147,7 +147,8 @@ if(DIV2A_BUILD_TESTS)
     testbench/test_golden_renderer.cpp
     testbench/test_machine.cpp
     testbench/test_volume_files.cpp
-    testbench/test_scenario.cpp)
+    testbench/test_scenario.cpp
+    testbench/test_statistics.cpp)
   target_include_directories(div2a_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(div2a_tests PRIVATE DIV2A_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   target_link_libraries(div2a_tests PRIVATE div2a_golden div2a_golden_renderer div2a_output div2a_machine div2a_scenario div2a_voxel_processor div2a_volume Catch2::Catch2
@@ -169,6 +170,8 @@ if(DIV2A_BUILD_TESTS)
   add_test(NAME cli.scenario_run COMMAND div2a run ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/small_test.json
            --set view.pixels=24 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_scenario)
   add_test(NAME cli.sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/testbench/cli_sweep.sh $<TARGET_FILE:div2a>
+           ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME cli.outputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/testbench/cli_outputs.sh $<TARGET_FILE:div2a>
            ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME cli.frame COMMAND div2a --clen 64 --p 4 --ilv 2 --pixels 32 --perspective
            --out ${CMAKE_CURRENT_BINARY_DIR}/cli_frame)

@@ -14,5 +14,4 @@ if ! dpkg-query -W -f='${Status}' mricron-data 2>/dev/null | grep -q "install ok
 fi
 "$root/scripts/build.sh" >&2
 cd "$root"
-t=/usr/share/mricron/templates
-exec "$build/div2a" --nifti "$t/ch2.nii.gz" --labels "$t/aal.nii.gz" --threshold 1200 --out results/mri_brain "$@"
+exec "$build/div2a" run scenarios/mri_brain.json --out results/mri_brain "$@"

@@ -1,8 +1,11 @@
 #!/usr/bin/python3
 # Plots of the standard sweeps (Debian's python3-matplotlib; run with /usr/bin/python3, which has
 # it, not a python3 earlier on PATH): frames per second against p, and Tmin and frames per second
-# against SRAM access time for figures 3.7 and 3.8 and two corners.
+# against SRAM access time for figures 3.7 and 3.8 and two corners, frames per second against ilv,
+# link bandwidth, FIFO depths and the speed-ups; and per standard frame its hand-overs by ddist
+# against Table 2.1, load balance, and link and bus utilisation.
 import csv
+import json
 import os
 import sys
 
@@ -65,9 +68,101 @@ def plot_sram(path, out):
     fig.savefig(out, dpi=110)
 
 
+def plot_one_param(key, xlabel, title, log2=False):
+    def plot(path, out):
+        series = {}
+        for r in rows(path):
+            others = " ".join(i for i in r["parameters"].split(" ") if not i.startswith(key + "="))
+            series.setdefault(others, []).append((float(param(r, key)), float(r["frames_per_second"])))
+        fig, ax = plt.subplots(figsize=(5.5, 3.5))
+        for label, pts in sorted(series.items()):
+            pts.sort()
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", label=label.replace("voxel_processor.", "") or None)
+        if log2:
+            ax.set_xscale("log", base=2)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("frames per second")
+        ax.set_title(title, fontsize=9)
+        ax.grid(True, alpha=0.3)
+        if len(series) > 1:
+            ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(out, dpi=110)
+    return plot
+
+
+def plot_speedups(path, out):
+    data = []
+    for r in rows(path):
+        label = "previewing " + ("on" if param(r, "render.previewing") == "true" else "off") + "\nearly term. " + (
+            "on" if param(r, "render.early_termination") == "true" else "off")
+        data.append((label, float(r["frames_per_second"])))
+    data.sort()
+    fig, ax = plt.subplots(figsize=(5.5, 3.5))
+    ax.bar([d[0] for d in data], [d[1] for d in data])
+    ax.set_ylabel("frames per second")
+    ax.set_title("The speed-ups of 2.2 (p 16, 128^3 head, 128^2 px)", fontsize=9)
+    ax.tick_params(axis="x", labelsize=7)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+
+
+def plot_frame(stats_path, out):
+    """One frame's statistics: hand-overs by ddist against Table 2.1, load balance, link and bus use."""
+    s = json.load(open(stats_path))
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7))
+    a = axes[0][0]
+    h = s["handovers_by_ddist"]
+    total = sum(h["handovers"]) or 1
+    a.bar([d - 0.2 for d in h["ddist"]], [c / total for c in h["handovers"]], width=0.4, label="rays in this frame")
+    if "paper_table_2_1" in h:
+        t = h["paper_table_2_1"]
+        n = [f + e + v for f, e, v in zip(t["face"], t["edge"], t["vertex"])]
+        a.bar([d + 0.2 for d in t["ddist"]], [x / sum(n) for x in n], width=0.4, label="Table 2.1: neighbours (26)")
+        fa = [f / 6 for f in t["face"]]
+        a.plot(t["ddist"], fa, "k.", label="Table 2.1: faces only (6)")
+    a.set_xlabel("ddist to the next segment's owner")
+    a.set_ylabel("fraction")
+    a.set_title("segment hand-overs by ring distance", fontsize=9)
+    a.legend(fontsize=7)
+    b = axes[0][1]
+    procs = [d["processor"] for d in s["dsps"]]
+    b.bar(procs, [d["segments"] for d in s["dsps"]], label="segments")
+    b.bar(procs, [d["rays_started"] for d in s["dsps"]], label="rays started")
+    b.set_xlabel("image processor")
+    b.set_ylabel("count")
+    b.set_title("load balance", fontsize=9)
+    b.legend(fontsize=7)
+    c = axes[1][0]
+    c.bar(procs, [100 * d["busy_fraction"] for d in s["dsps"]], width=0.4, label="DSP work")
+    c.bar([p + 0.4 for p in procs], [100 * v["utilisation"] for v in s["voxel_processors"]], width=0.4, label="voxel processor")
+    c.set_xlabel("image processor")
+    c.set_ylabel("busy (% of the frame)")
+    c.set_title("DSP and voxel processor utilisation", fontsize=9)
+    c.legend(fontsize=7)
+    d = axes[1][1]
+    if s["links"]:
+        links = [l["link"] for l in s["links"]]
+        for k, name in ((0, "up (to P_i+1)"), (1, "down (to P_i)")):
+            d.bar([x + 0.4 * k for x in links], [100 * l["directions"][k]["utilisation"] for l in s["links"]], width=0.4, label=name)
+    d.axhline(100 * s["bus"]["utilisation"], color="k", linestyle="--", label="central bus")
+    d.set_xlabel("link i (joins P_i and P_i+1)")
+    d.set_ylabel("utilisation (%)")
+    d.set_title("ring links and bus", fontsize=9)
+    d.legend(fontsize=7)
+    fig.suptitle("%s: %.2f ms per frame, bounded by %s" % (s["scenario"], s["frame_ms"], s["bound_by"]), fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+
+
 if __name__ == "__main__":
     ok = True
-    for name, fn in (("sweep_p", plot_p), ("sweep_sram", plot_sram)):
+    sweeps = (("sweep_p", plot_p), ("sweep_sram", plot_sram),
+              ("sweep_ilv", plot_one_param("machine.ilv", "interleaving factor ilv", "frame rate against ilv (p 4, 128^3)", True)),
+              ("sweep_link", plot_one_param("link.bytes_per_second", "link bandwidth (bytes/s)", "frame rate against the link (p 16, 128^3)")),
+              ("sweep_fifo", plot_one_param("voxel_processor.result_fifo_depth", "result FIFO depth", "frame rate against FIFO depths (p 16, 128^3)", True)),
+              ("sweep_speedups", plot_speedups))
+    for name, fn in sweeps:
         src = os.path.join(results, name, "sweep.csv")
         if not os.path.exists(src):
             print(f"plot_sweeps: {src}: missing (run div2a sweep scenarios/{name}.json --out results/{name})", file=sys.stderr)
@@ -75,4 +170,12 @@ if __name__ == "__main__":
             continue
         fn(src, os.path.join(results, name + ".png"))
         print(f"plot_sweeps: wrote results/{name}.png")
+    for name in ("paper_machine", "prototype", "mri_brain"):
+        src = os.path.join(results, name, "stats.json")
+        if os.path.exists(src):
+            plot_frame(src, os.path.join(results, name, "statistics.png"))
+            print(f"plot_sweeps: wrote results/{name}/statistics.png")
+        else:
+            print(f"plot_sweeps: {src}: missing", file=sys.stderr)
+            ok = False
     sys.exit(0 if ok else 1)

@@ -1,16 +1,20 @@
 #!/usr/bin/env bash
-# Regenerates everything under results/ (see results/README.md): the standard scenarios' frames
-# and statistics, and the benchmarks' figures. About 3 minutes on 2 cores.
+# Regenerates everything under results/ (see results/README.md): the standard scenarios' frames,
+# statistics and traces, the standard sweeps and their plots. About 6 minutes on 2 cores.
+# The benchmarks' figures (results/perf/) come from scripts/bench.sh.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${DIV2A_BUILD_DIR:-$root/build}
 "$root/scripts/build.sh" >&2
 cd "$root"
-"$build/div2a" run scenarios/paper_machine.json --out results/frame
-"$build/div2a" run scenarios/prototype.json --out results/prototype
-"$root/scripts/mri_scenario.sh"
-"$root/scripts/bench.sh"
-mkdir -p results/sweep_p results/sweep_sram
-"$build/div2a" sweep scenarios/sweep_p.json --out results/sweep_p
-"$build/div2a" sweep scenarios/sweep_sram.json --out results/sweep_sram
+for s in paper_machine prototype clocking_figure_3_7 clocking_figure_3_8 traces; do
+  "$build/div2a" run "scenarios/$s.json" --out "results/$s" --no-progress
+done
+"$root/scripts/mri_scenario.sh" --no-progress
+"$build/div2a" clocking scenarios/paper_machine.json > results/clocking.txt
+for s in sweep_p sweep_sram sweep_ilv sweep_link sweep_fifo sweep_speedups; do
+  mkdir -p "results/$s"
+  "$build/div2a" sweep "scenarios/$s.json" --out "results/$s"
+  rm -f results/"$s"/run*.log
+done
 /usr/bin/python3 "$root/scripts/plot_sweeps.py"

@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# What div2a run writes: the image, the statistics, a Chrome trace that a JSON parser reads and
+# whose events add up to the statistics, a VCD that GTKWave's vcd2fst converts; a failed run
+# leaves no results directory behind; every subcommand answers --help; div2a clocking prints the
+# figures 3.7 / 3.8 table.
+set -u
+bin=$1
+src=$2
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+fail=0
+ok() { echo "ok: $*"; }
+bad() { echo "FAIL: $*"; fail=1; }
+
+"$bin" run "$src/scenarios/small_test.json" --set view.pixels=20 --set trace.events=true --set trace.vcd=true \
+  --set 'trace.processors=[1]' --set trace.vcd_cycles=500 --out "$dir/out" > "$dir/run.txt" 2>&1 \
+  || bad "the traced run failed: $(cat "$dir/run.txt")"
+for f in frame.exr frame.png stats.json trace.json vp1.vcd; do
+  [ -s "$dir/out/$f" ] && ok "wrote $f" || bad "no $f"
+done
+[ -e "$dir/out/vp0.vcd" ] && bad "vp0.vcd written though only processor 1 was chosen"
+/usr/bin/python3 - "$dir/out" <<'PY' || fail=1
+import json, sys
+d = sys.argv[1]
+t = json.load(open(d + "/trace.json"))
+s = json.load(open(d + "/stats.json"))
+ev = [e for e in t["traceEvents"] if e["ph"] == "X"]
+pids = {e["pid"] for e in ev}
+assert pids <= {1, s["p"]}, pids                      # processor 1 and the bus only
+vp = [e for e in ev if e["pid"] == 1 and e["tid"] == 2]
+issued = sum(s["voxel_processors"][1]["instructions"].values())
+assert len(vp) == issued, (len(vp), issued)
+bus = [e for e in ev if e["pid"] == s["p"]]
+assert len(bus) == s["bus"]["transfers"], (len(bus), s["bus"]["transfers"])
+v = s["voxel_processors"][1]
+assert sum(v["cycles_by_cause"].values()) == v["cycles"] == sum(v["result_fifo_occupancy"])
+print("ok: trace.json parses; %d events; the voxel processor's %d instructions and %d bus transfers match stats.json" % (len(ev), issued, len(bus)))
+PY
+if command -v vcd2fst > /dev/null; then
+  vcd2fst "$dir/out/vp1.vcd" "$dir/vp1.fst" > /dev/null 2>&1 && ok "vcd2fst reads vp1.vcd" || bad "vcd2fst rejects vp1.vcd"
+fi
+grep -q "trace: .* events, .* bytes" "$dir/run.txt" && ok "the run reports the trace's size" || bad "no trace size reported"
+
+# A run that fails (a volume file that does not exist) leaves neither DIR nor a staging directory.
+"$bin" run "$src/scenarios/small_test.json" --set volume.kind=nifti --set volume.file="$dir/missing.nii" \
+  --out "$dir/failed" > /dev/null 2>&1 && bad "a missing volume file did not fail"
+ls "$dir" | grep -q -E "^failed" && bad "a failed run left $(ls "$dir" | grep failed)" || ok "a failed run leaves nothing"
+
+for c in run validate sweep clocking; do
+  "$bin" "$c" --help > "$dir/help.txt" 2>&1 && grep -q "usage: div2a $c" "$dir/help.txt" && ok "div2a $c --help" \
+    || bad "div2a $c --help"
+done
+"$bin" --help | grep -q "usage: div2a run" && ok "div2a --help" || bad "div2a --help"
+"$bin" clocking "$src/scenarios/clocking_figure_3_7.json" > "$dir/clk.txt" 2>&1 || bad "div2a clocking failed"
+grep -q "figure 3.8" "$dir/clk.txt" && grep -q "slack" "$dir/clk.txt" && grep -q "SRAM ns" "$dir/clk.txt" \
+  && ok "div2a clocking prints the table" || bad "div2a clocking: $(cat "$dir/clk.txt")"
+exit $fail
