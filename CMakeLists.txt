@@ -95,6 +95,12 @@ add_library(div2a_machine
 target_link_libraries(div2a_machine PUBLIC div2a_voxel_processor div2a_rendering)
 target_compile_options(div2a_machine PRIVATE ${DIV2A_WARNINGS})
 
+# Checks of the model's state against the golden reference (the voxel memory check): links both,
+# so it lives apart from the model.
+add_library(div2a_checks models/checks/memory_check.cpp)
+target_link_libraries(div2a_checks PUBLIC div2a_golden div2a_voxel_processor)
+target_compile_options(div2a_checks PRIVATE ${DIV2A_WARNINGS})
+
 # Scenario files (JSON, nlohmann-json3-dev).
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 add_library(div2a_scenario models/scenario/scenario.cpp models/scenario/report.cpp)
@@ -103,7 +109,7 @@ target_compile_options(div2a_scenario PRIVATE ${DIV2A_WARNINGS})
 
 # ---- The div2a command (main job) ----
 add_executable(div2a models/cli/div2a.cpp models/common/systemc_main.cpp)
-target_link_libraries(div2a PRIVATE div2a_golden div2a_golden_renderer div2a_machine div2a_scenario div2a_output div2a_voxel_processor div2a_volume)
+target_link_libraries(div2a PRIVATE div2a_checks div2a_golden div2a_golden_renderer div2a_machine div2a_scenario div2a_output div2a_voxel_processor div2a_volume)
 target_compile_options(div2a PRIVATE ${DIV2A_WARNINGS})
 
 # ---- Benchmarks: separate targets, never registered with CTest ----
@@ -148,10 +154,11 @@ if(DIV2A_BUILD_TESTS)
     testbench/test_machine.cpp
     testbench/test_volume_files.cpp
     testbench/test_scenario.cpp
-    testbench/test_statistics.cpp)
+    testbench/test_statistics.cpp
+    testbench/test_faults.cpp)
   target_include_directories(div2a_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(div2a_tests PRIVATE DIV2A_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-  target_link_libraries(div2a_tests PRIVATE div2a_golden div2a_golden_renderer div2a_output div2a_machine div2a_scenario div2a_voxel_processor div2a_volume Catch2::Catch2
+  target_link_libraries(div2a_tests PRIVATE div2a_checks div2a_golden div2a_golden_renderer div2a_output div2a_machine div2a_scenario div2a_voxel_processor div2a_volume Catch2::Catch2
                         PkgConfig::SYSTEMC Threads::Threads)
   target_compile_options(div2a_tests PRIVATE ${DIV2A_WARNINGS})
   if(DIV2A_SANITIZE)
@@ -173,6 +180,8 @@ if(DIV2A_BUILD_TESTS)
            ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME cli.outputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/testbench/cli_outputs.sh $<TARGET_FILE:div2a>
            ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME cli.determinism_and_faults COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/testbench/cli_determinism.sh
+           $<TARGET_FILE:div2a> ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME cli.frame COMMAND div2a --clen 64 --p 4 --ilv 2 --pixels 32 --perspective
            --out ${CMAKE_CURRENT_BINARY_DIR}/cli_frame)
 endif()

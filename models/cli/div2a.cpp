@@ -28,6 +28,7 @@
 #include "golden/golden_renderer.hpp"
 #include "machine/div2a_machine.hpp"
 #include "output/image_io.hpp"
+#include "checks/memory_check.hpp"
 #include "output/trace_events.hpp"
 #include "scenario/report.hpp"
 #include "scenario/scenario.hpp"
@@ -345,6 +346,19 @@ int run_frame(const scenario::Scenario& sc, const std::string& out, bool progres
                           s.pixels_written_twice == 0 && s.messages_received == s.messages;
   check.points_previewed = gs.points_previewed;
   check.points_shaded = gs.points_shaded;
+  check.diagnoses = s.diagnoses;
+  // A frame that differs, or a scenario that asks: every bank word against the golden addressing.
+  if (!check.bit_identical || mp.checks.memory) {
+    bar.phase("checking the voxel memories against the golden addressing");
+    check.memory_checked = true;
+    for (int i = 0; i < g.p; ++i) {
+      const checks::MemoryCheck mc = checks::check_voxel_memory(volume, m.image_processor(i).voxel_processor);
+      check.memory_words_checked += mc.words_checked;
+      check.memory_words_wrong += mc.wrong;
+      check.diagnoses.insert(check.diagnoses.end(), mc.reports.begin(), mc.reports.end());
+    }
+    bar.done();
+  }
   const nlohmann::ordered_json stats = scenario::frame_statistics(sc, source, m, check);
 
   const double frame = stats["frame_ms"].get<double>();
@@ -369,6 +383,12 @@ int run_frame(const scenario::Scenario& sc, const std::string& out, bool progres
   std::printf("  wall time: golden %.2f s, machine load %.2f s, machine frame %.2f s\n",
               std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count(),
               std::chrono::duration<double>(t3 - t2).count());
+  for (const std::string& f : s.faults_injected) std::printf("  fault injected: %s\n", f.c_str());
+  if (check.memory_checked)
+    std::printf("  memory check: %llu words against the golden addressing, %llu wrong\n",
+                static_cast<unsigned long long>(check.memory_words_checked),
+                static_cast<unsigned long long>(check.memory_words_wrong));
+  for (const std::string& d : check.diagnoses) std::fprintf(stderr, "div2a: %s\n", d.c_str());
   std::vector<std::string> written = {"frame.exr", "frame.png", "stats.json"};
   write_exr(results.staged("frame.exr"), got);
   write_png(results.staged("frame.png"), got);
@@ -389,7 +409,7 @@ int run_frame(const scenario::Scenario& sc, const std::string& out, bool progres
   std::string list;
   for (const std::string& f : written) list += (list.empty() ? "" : ", ") + f;
   std::printf("  wrote %s/: %s\n", out.c_str(), list.c_str());
-  return check.bit_identical && check.each_pixel_once ? 0 : 1;
+  return check.bit_identical && check.each_pixel_once && check.diagnoses.empty() ? 0 : 1;
 }
 
 // div2a sweep SCENARIO [--out DIR] [--jobs N]: every point of the scenario's "sweep" as a run of

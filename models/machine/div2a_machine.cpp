@@ -1,12 +1,18 @@
 #include "machine/div2a_machine.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <string>
 
 
 namespace div2a::machine {
 
 namespace {
+std::string num(double v) {  // a number as a person writes it
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
 int ring_distance(int i, int j, int p) {  // ddist of paper 2.4
   const int d = j - i;
   if (2 * (d < 0 ? -d : d) <= p) return d;
@@ -51,6 +57,165 @@ Div2aMachine::Div2aMachine(sc_core::sc_module_name name, const MachineParams& pa
   stats_.load_time = stats_.broadcast_time > stores ? stats_.broadcast_time : stores;
   stats_.pixels = central_processor_.pixels();
   stats_.handovers_by_ddist.assign(static_cast<std::size_t>(geometry_.p) + 1, 0);
+  started_.assign(static_cast<std::size_t>(stats_.pixels), 0);
+
+  // Checks and faults (docs/faults.md).
+  const FaultParams& f = params.faults;
+  for (auto& ip : ips_) {
+    ip->voxel_processor.set_lockstep_check(params.checks.lockstep);
+    ip->voxel_processor.set_stop_on_mismatch(true);
+  }
+  auto processor = [&](int i, const char* key) -> vp::VoxelProcessor& {
+    if (i < 0 || i >= geometry_.p)
+      throw ConfigError(key, "must be from 0 to p-1 = " + std::to_string(geometry_.p - 1) + " (got " + std::to_string(i) + ")");
+    return ips_[static_cast<std::size_t>(i)]->voxel_processor;
+  };
+  if (f.sram_bit_flip.on) {
+    const auto& b = f.sram_bit_flip;
+    int bank = 0;
+    std::uint32_t address = 0;
+    const Voxel3 v{b.voxel[0], b.voxel[1], b.voxel[2]};
+    if (v.x < 0 || v.y < 0 || v.z < 0 || v.x >= geometry_.clen || v.y >= geometry_.clen || v.z >= geometry_.clen ||
+        !processor(b.processor, "faults.sram_bit_flip.processor").inject_sram_bit_flip(v, b.bit, bank, address))
+      throw ConfigError("faults.sram_bit_flip.voxel", "must be a voxel that processor " + std::to_string(b.processor) +
+                                                          " stores (inside the volume, in or next to its subcubes)");
+    stats_.faults_injected.push_back("bit " + std::to_string(b.bit) + " of processor " + std::to_string(b.processor) +
+                                     "'s bank " + std::to_string(bank) + ", address " + std::to_string(address) +
+                                     " (voxel " + std::to_string(v.x) + "," + std::to_string(v.y) + "," +
+                                     std::to_string(v.z) + ") flipped after loading");
+  }
+  if (f.controller_upset.on) {
+    const auto& u = f.controller_upset;
+    vp::VoxelProcessor& v = processor(u.processor, "faults.controller_upset.processor");
+    v.inject_controller_upset(u.chip, v.cycle() + u.cycle, u.bit);
+    stats_.faults_injected.push_back(std::string("upset of the ") + (u.chip == 0 ? "AG" : u.chip == 1 ? "VI" : "SI") +
+                                     " controller copy of processor " + std::to_string(u.processor) + " at frame cycle " +
+                                     std::to_string(u.cycle));
+  }
+  if (f.stuck_result_fifo.on) {
+    const auto& s = f.stuck_result_fifo;
+    vp::VoxelProcessor& v = processor(s.processor, "faults.stuck_result_fifo.processor");
+    v.inject_stuck_result_fifo(v.cycle() + static_cast<std::uint64_t>(s.at_ns / params.vp_clock_period_ns));
+    stats_.faults_injected.push_back("processor " + std::to_string(s.processor) + "'s result FIFO stops accepting at " +
+                                     num(s.at_ns / 1e3) + " us");
+  }
+  for (const auto* m : {&f.drop_message, &f.duplicate_message, static_cast<const FaultParams::Message*>(nullptr)}) {
+    if (!m || !m->on) continue;
+    if (m->link < 0 || m->link >= geometry_.p || geometry_.p < 2)
+      throw ConfigError("faults.message.link", "must be from 0 to p-1 = " + std::to_string(geometry_.p - 1) + " with p at least 2");
+    stats_.faults_injected.push_back(std::string(m == &f.drop_message ? "drop" : "duplicate") + " ray message " +
+                                     std::to_string(m->message) + " on link " + std::to_string(m->link) +
+                                     (m->direction == 0 ? " up" : " down"));
+  }
+  if (f.stuck_link.on) {
+    if (f.stuck_link.link < 0 || f.stuck_link.link >= geometry_.p || geometry_.p < 2)
+      throw ConfigError("faults.stuck_link.link", "must be from 0 to p-1 = " + std::to_string(geometry_.p - 1) + " with p at least 2");
+    stats_.faults_injected.push_back("link " + std::to_string(f.stuck_link.link) + (f.stuck_link.direction == 0 ? " up" : " down") +
+                                     " stops at " + num(f.stuck_link.at_ns / 1e3) + " us");
+  }
+  SC_THREAD(watchdog);
+  // A check that stops the simulation says why itself: SystemC's own note would only add noise.
+  sc_core::sc_report_handler::set_actions("/OSCI/SystemC", sc_core::SC_INFO, sc_core::SC_DO_NOTHING);
+}
+
+std::uint64_t Div2aMachine::progress_count() const {
+  std::uint64_t n = central_processor_.finals() + bus_.transfers() + stats_.background;
+  for (const auto& ip : ips_) {
+    const ImageProcessorStats& s = ip->stats();
+    n += s.records + s.segments + s.messages_sent + s.messages_forwarded + s.messages_received + s.rays_started;
+  }
+  return n;
+}
+
+// The progress watchdog: while rays are out, something must happen within every period; if
+// nothing does, the machine is stuck (a fault, or a deadlock of bounded buffers): say what waits
+// on what, and stop, instead of hanging.
+void Div2aMachine::watchdog() {
+  if (!(params_.checks.watchdog_us > 0)) return;
+  const sc_core::sc_time period(params_.checks.watchdog_us, sc_core::SC_US);
+  std::uint64_t last = progress_count();
+  for (;;) {
+    sc_core::wait(period);
+    if (central_processor_.finals() + stats_.background >= stats_.pixels) return;
+    const std::uint64_t now = progress_count();
+    if (now != last) {
+      last = now;
+      continue;
+    }
+    diagnose_stall(period);
+    sc_core::sc_stop();
+    return;
+  }
+}
+
+void Div2aMachine::diagnose_stall(const sc_core::sc_time& quiet) {
+  const double t_us = sc_core::sc_time_stamp().to_seconds() * 1e6;
+  const std::uint64_t out = stats_.rays_started - std::min(stats_.rays_started, central_processor_.finals());
+  std::vector<std::string>& d = stats_.diagnoses;
+  d.push_back("watchdog: no progress for " + num(quiet.to_seconds() * 1e6) + " us of simulated time at " +
+              num(t_us) + " us, " + std::to_string(out) + " rays outstanding");
+  bool in_flight = false;
+  for (int i = 0; i < geometry_.p; ++i) {
+    const RayTracingProcessor& r = ips_[static_cast<std::size_t>(i)]->ray_tracing_processor();
+    const vp::VoxelProcessor& v = ips_[static_cast<std::size_t>(i)]->voxel_processor;
+    if (r.waiting() == RayTracingProcessor::Waiting::Record) {
+      in_flight = true;
+      d.push_back("  P" + std::to_string(i) + "'s ray tracing processor has waited " +
+                  num((sc_core::sc_time_stamp() - r.waiting_since()).to_seconds() * 1e6) +
+                  " us for a result from its voxel processor (result FIFO " + std::to_string(v.result_count()) + " of " +
+                  std::to_string(v.params().result_fifo_depth) + ", " + std::to_string(v.instruction_count()) +
+                  " instructions waiting" + (v.result_fifo_stuck() ? ", and the result FIFO accepts no record: its pipeline is held" : "") + ")");
+    }
+  }
+  int full_up = 0, full_down = 0;
+  for (int i = 0; i < geometry_.p && geometry_.p > 1; ++i)
+    for (int dir = 0; dir < 2; ++dir) {
+      const RingLink::Direction& l = links_[static_cast<std::size_t>(i)].direction(dir);
+      const int from = dir == 0 ? i : (i + 1) % geometry_.p, to = dir == 0 ? (i + 1) % geometry_.p : i;
+      const std::string name = "link " + std::to_string(i) + (dir == 0 ? " up" : " down") + " (P" + std::to_string(from) +
+                               " -> P" + std::to_string(to) + ")";
+      if (l.lost) {
+        in_flight = true;
+        d.push_back("  " + name + " took " + std::to_string(l.lost) + " messages that never arrived (it stopped carrying them)");
+      }
+      if (l.credits == 0 && l.waiting > 0) {
+        in_flight = true;
+        (dir == 0 ? full_up : full_down)++;
+        d.push_back("  " + name + ": P" + std::to_string(to) + "'s receive buffer is full (" +
+                    std::to_string(links_[static_cast<std::size_t>(i)].buffer_messages()) + " messages) and " +
+                    std::to_string(l.waiting) + " sender(s) at P" + std::to_string(from) + " wait for room");
+      }
+    }
+  if (geometry_.p > 1 && (full_up == geometry_.p || full_down == geometry_.p))
+    d.push_back("  every link " + std::string(full_up == geometry_.p ? "up" : "down") +
+                " waits for the next one's buffer: a cycle of waits around the ring (deadlock of bounded buffers)");
+  if (!in_flight)
+    d.push_back("  nothing is in flight (no ray tracing processor waits for its voxel processor, no message is on a link "
+                "or waits for room): the outstanding rays' messages were lost");
+}
+
+// Conservation: every started ray reaches the frame buffer exactly once, and every ray message sent
+// is received. Names the first pixels that break it.
+void Div2aMachine::check_conservation() {
+  const int w = params_.render.view.width;
+  int named = 0;
+  std::uint64_t missing = 0, twice = 0;
+  for (std::size_t px = 0; px < started_.size(); ++px) {
+    const std::uint32_t n = central_processor_.writes(px);
+    if (started_[px] == n) continue;
+    (n < started_[px] ? missing : twice)++;
+    if (named++ < 5)
+      stats_.diagnoses.push_back("conservation: pixel (" + std::to_string(px % static_cast<std::size_t>(w)) + ", " +
+                                 std::to_string(px / static_cast<std::size_t>(w)) + "): " +
+                                 std::to_string(started_[px]) + " ray(s) started, " + std::to_string(n) +
+                                 " final value(s) in the frame buffer");
+  }
+  if (missing || twice)
+    stats_.diagnoses.push_back("conservation: " + std::to_string(missing) + " pixels never finished, " +
+                               std::to_string(twice) + " written more often than started");
+  if (stats_.messages != stats_.messages_received)
+    stats_.diagnoses.push_back("conservation: " + std::to_string(stats_.messages) + " ray messages sent, " +
+                               std::to_string(stats_.messages_received) + " received");
 }
 
 void Div2aMachine::set_event_trace(TraceRecorder* t) {
@@ -94,6 +259,18 @@ void Div2aMachine::route(int from, RayMessage m) {
   RingLink& l = links_[static_cast<std::size_t>(link)];
   l.acquire(dir);  // room at the next I/O processor (may wait)
   const sc_core::sc_time now = sc_core::sc_time_stamp();
+  // Injected faults: the n-th message on a link direction dropped or duplicated; a link that stops.
+  const FaultParams& f = params_.faults;
+  const std::uint64_t nth = l.direction(dir).messages + 1;
+  const auto hits = [&](const FaultParams::Message& x) { return x.on && x.link == link && x.direction == dir && x.message == nth; };
+  const bool stuck = f.stuck_link.on && f.stuck_link.link == link && f.stuck_link.direction == dir &&
+                     now.to_seconds() * 1e9 >= f.stuck_link.at_ns;
+  if (hits(f.drop_message) || stuck) {
+    l.send(dir, kRayMessageBytes, now);
+    ++l.direction(dir).lost;
+    if (!stuck) l.release(dir);  // a dropped message frees its room; a stuck link keeps it
+    return;
+  }
   sc_core::sc_time started;
   const sc_core::sc_time arrival = l.send(dir, kRayMessageBytes, now, &started);
   if (events_) {
@@ -107,6 +284,11 @@ void Div2aMachine::route(int from, RayMessage m) {
   m.arrived_on_link = link;
   m.arrived_direction = dir;
   ips_[static_cast<std::size_t>(next)]->arrive(m, arrival - now);
+  if (hits(f.duplicate_message)) {  // a second copy, which holds no credit
+    RayMessage copy = m;
+    copy.arrived_on_link = -1;
+    ips_[static_cast<std::size_t>(next)]->arrive(copy, arrival - now);
+  }
 }
 
 void Div2aMachine::release_link(const RayMessage& m) {
@@ -121,6 +303,7 @@ Image Div2aMachine::render_frame() {
     busy0.push_back(ip->voxel_processor.issue_cycles());
     hold0.push_back(ip->voxel_processor.hold_cycles());
     ip->voxel_processor.reset_statistics();
+    frame_start_cycle_.push_back(ip->voxel_processor.cycle());
   }
   progress_next_ = 0;
   sc_core::sc_start();
@@ -145,6 +328,12 @@ Image Div2aMachine::render_frame() {
   stats_.rays_finished = central_processor_.finals();
   stats_.pixels_written_twice = central_processor_.written_twice();
   stats_.frame_time = central_processor_.last_write();
+  for (int i = 0; i < geometry_.p; ++i)
+    if (const auto& mm = ips_[static_cast<std::size_t>(i)]->voxel_processor.lockstep_mismatch())
+      stats_.diagnoses.push_back("lockstep: processor " + std::to_string(i) + "'s controller copies disagree at cycle " +
+                                 std::to_string(mm->cycle - frame_start_cycle_[static_cast<std::size_t>(i)]) +
+                                 " of the frame (" + std::to_string(mm->cycle) + " since reset): " + mm->what);
+  check_conservation();
   return central_processor_.frame();
 }
 

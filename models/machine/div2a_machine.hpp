@@ -34,6 +34,9 @@ struct FrameStats {
   // (the next subcube is the processor's own) stays in the DSP's memory, off the ring.
   std::vector<std::uint64_t> handovers_by_ddist;
   std::uint64_t local_handovers = 0;
+  // What the checks found (lockstep, conservation, the progress watchdog); empty when all is well.
+  std::vector<std::string> diagnoses;
+  std::vector<std::string> faults_injected;  // what the scenario injected, for the report
 };
 
 // The central processor (2.3): its frame buffer unit assembles the final values of the rays,
@@ -58,6 +61,7 @@ class CentralProcessor : public sc_core::sc_module {
   std::uint64_t pixels() const { return written_.size(); }
   std::uint64_t finals() const { return finals_; }
   std::uint64_t written_twice() const { return written_twice_; }
+  std::uint32_t writes(std::size_t pixel) const { return written_[pixel]; }
   sc_core::sc_time last_write() const { return last_write_; }
 
  private:
@@ -69,6 +73,7 @@ class CentralProcessor : public sc_core::sc_module {
 
 class Div2aMachine : public sc_core::sc_module {
  public:
+  SC_HAS_PROCESS(Div2aMachine);
   Div2aMachine(sc_core::sc_module_name name, const MachineParams& params, const Volume& volume);
 
   // Runs one frame to its end (sc_start until no events are left) and returns the image.
@@ -101,7 +106,10 @@ class Div2aMachine : public sc_core::sc_module {
   void route(int from, RayMessage m);                 // hand a message to the ring at `from`
   void final_value(int from, const RayMessage& m);   // over the central bus to the frame buffer
   void release_link(const RayMessage& m);            // the message left the receiver's buffer
-  void ray_started() { ++stats_.rays_started; }
+  void ray_started(std::uint32_t pixel) {
+    ++stats_.rays_started;
+    ++started_[pixel];
+  }
   void count_background() {
     ++stats_.background;
     report_progress();
@@ -117,6 +125,13 @@ class Div2aMachine : public sc_core::sc_module {
   FrameStats stats_;
   TraceRecorder* events_ = nullptr;
   std::vector<std::pair<int, std::string>> waveforms_;
+  std::vector<std::uint8_t> started_;  // per pixel: rays started for it
+  std::vector<std::uint64_t> frame_start_cycle_;  // per voxel processor: its cycle at the frame's start
+  std::uint64_t faulted_messages_ = 0;
+  void watchdog();
+  std::uint64_t progress_count() const;
+  void diagnose_stall(const sc_core::sc_time& quiet);
+  void check_conservation();
   std::function<void(std::uint64_t, std::uint64_t)> progress_;
   std::uint64_t progress_next_ = 0;
   void report_progress() {

@@ -89,8 +89,11 @@ void RayTracingProcessor::issue(Opcode op, const FixedPoint3& p, const FixedPoin
 
 ResultRecord RayTracingProcessor::wait_record(bool flags_only) {
   std::uint32_t v;
+  waiting_ = Waiting::Record;
+  waiting_since_ = sc_core::sc_time_stamp() + qk_.get_local_time();
   while (!((v = access(false, regs::kResultValue, 0)) & regs::kResultValidBit))
     stats_.dsp_polling += port_access_time_;
+  waiting_ = Waiting::Nothing;
   ResultRecord r;
   r.value = static_cast<VoxelValue>(v & 0xFFF);
   r.flags = static_cast<std::uint8_t>((v >> 16) & 0x1F);
@@ -223,7 +226,7 @@ void RayTracingProcessor::run() {
       m.state.previewing = params_.render.previewing;
       m.destination = index_;
       ++stats_.rays_started;
-      machine_.ray_started();
+      machine_.ray_started(m.pixel);
       inbox_.push_back(m);
     }
   if (TraceRecorder* events = machine_.event_trace())
@@ -237,7 +240,12 @@ void RayTracingProcessor::run() {
       segment(m);
     }
     qk_.sync();
-    if (inbox_.empty()) sc_core::wait(inbox_event_);
+    if (inbox_.empty()) {
+      waiting_ = Waiting::Messages;
+      waiting_since_ = sc_core::sc_time_stamp();
+      sc_core::wait(inbox_event_);
+      waiting_ = Waiting::Nothing;
+    }
   }
 }
 

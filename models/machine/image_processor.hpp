@@ -51,6 +51,11 @@ class RayTracingProcessor : public sc_core::sc_module {
     inbox_event_.notify(sc_core::SC_ZERO_TIME);
   }
   std::function<void()> on_start;  // called at the thread's start (the voxel processor's clock alignment)
+  // What the DSP waits for now (for the progress watchdog's diagnosis), and since when.
+  enum class Waiting { Nothing, Record, Messages };
+  Waiting waiting() const { return waiting_; }
+  sc_core::sc_time waiting_since() const { return waiting_since_; }
+  std::size_t inbox_size() const { return inbox_.size(); }
 
  private:
   void run();
@@ -73,6 +78,8 @@ class RayTracingProcessor : public sc_core::sc_module {
   sc_core::sc_time port_access_time_;  // one register access of the DSP (computed once)
   std::deque<RayMessage> inbox_;       // ray messages for this processor
   sc_core::sc_event inbox_event_;
+  Waiting waiting_ = Waiting::Nothing;
+  sc_core::sc_time waiting_since_ = sc_core::SC_ZERO_TIME;
 };
 
 // The I/O processor (2.3): ring communication. One process per incoming direction, so that a
@@ -112,6 +119,7 @@ class ImageProcessor : public sc_core::sc_module {
   vp::VoxelProcessor voxel_processor;
   void arrive(const RayMessage& m, const sc_core::sc_time& delay) { io_processor_.arrive(m, delay); }
   const Stats& stats() const { return stats_; }
+  const RayTracingProcessor& ray_tracing_processor() const { return ray_tracing_processor_; }
 
  private:
   Stats stats_;

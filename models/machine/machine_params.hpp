@@ -2,6 +2,9 @@
 // bus, the DSP's time. Plain structs; docs/machine.md gives the defaults' sources.
 #pragma once
 
+#include <array>
+#include <cstdint>
+
 #include "common/config.hpp"
 #include "timing/memory_path.hpp"
 #include "voxel_processor/r3_register/r3_register.hpp"
@@ -36,6 +39,44 @@ struct BusParams {
   Arbitration arbitration = Arbitration::FirstComeFirstServed;
 };
 
+// Faults to inject (docs/faults.md): each is off unless its `on` is set. The model must catch
+// every one with a diagnosis instead of hanging or lying.
+struct FaultParams {
+  struct SramBitFlip {  // after loading: one bit of the word that holds `voxel` at `processor`
+    bool on = false;
+    int processor = 0;
+    std::array<int, 3> voxel{};
+    int bit = 0;  // 0..11 the value, 12..19 the segment number
+  } sram_bit_flip;
+  struct ControllerUpset {  // one controller copy's state bit flips at a cycle of the frame
+    bool on = false;
+    int processor = 0, chip = 1 /* 0 AG, 1 VI, 2 SI */, bit = 0;
+    std::uint64_t cycle = 0;
+  } controller_upset;
+  struct Message {  // the n-th ray message (from 1) on link `link` in `direction` (0 up, 1 down)
+    bool on = false;
+    int link = 0, direction = 0;
+    std::uint64_t message = 1;
+  } drop_message, duplicate_message;
+  struct StuckLink {  // from `at_ns` on, the link direction carries nothing more
+    bool on = false;
+    int link = 0, direction = 0;
+    double at_ns = 0;
+  } stuck_link;
+  struct StuckFifo {  // from `at_ns` on, the voxel processor's result FIFO accepts no record
+    bool on = false;
+    int processor = 0;
+    double at_ns = 0;
+  } stuck_result_fifo;
+};
+
+// Checks that run with the frame (docs/faults.md).
+struct CheckParams {
+  bool lockstep = true;        // the three controller copies compared every cycle
+  double watchdog_us = 10000;  // no progress for this long (simulated) while rays are out: stop and diagnose
+  bool memory = false;         // check every bank word against the golden addressing after the frame
+};
+
 struct MachineParams {
   VoxelProcessorConfig memory;  // clen, p, ilv
   render::RenderParams render;
@@ -48,6 +89,8 @@ struct MachineParams {
   timing::Corner corner = timing::Corner::Max;
   int instruction_fifo_depth = kInstructionFifoDepth;  // 3.1
   int result_fifo_depth = kResultFifoDepth;            // 3.1
+  FaultParams faults;
+  CheckParams checks;
   timing::MemoryPathDelays delays() const { return timing::MemoryPathDelays{}; }  // docs/clocking.md
 };
 

@@ -29,7 +29,9 @@ class RingLink {
     Direction& d = dir_[static_cast<std::size_t>(direction)];
     while (d.credits == 0) {
       ++d.stalls;
+      ++d.waiting;
       sc_core::wait(d.credit_returned);
+      --d.waiting;
     }
     --d.credits;
   }
@@ -59,11 +61,13 @@ class RingLink {
     std::uint64_t messages = 0;
     std::uint64_t stalls = 0;  // times a sender waited for buffer room
     int credits = 0;
+    int waiting = 0;             // senders waiting for a credit now
+    std::uint64_t lost = 0;      // messages a fault took off the link (dropped, or stuck on it)
     sc_core::sc_event credit_returned;
     Direction() = default;
     Direction(const Direction& o)
         : busy_until(o.busy_until), busy_time(o.busy_time), queued_time(o.queued_time), messages(o.messages),
-          stalls(o.stalls), credits(o.credits) {}
+          stalls(o.stalls), credits(o.credits), waiting(o.waiting), lost(o.lost) {}
     Direction& operator=(const Direction& o) {
       busy_until = o.busy_until;
       busy_time = o.busy_time;
@@ -71,10 +75,14 @@ class RingLink {
       messages = o.messages;
       stalls = o.stalls;
       credits = o.credits;
+      waiting = o.waiting;
+      lost = o.lost;
       return *this;
     }
   };
   const Direction& direction(int d) const { return dir_[static_cast<std::size_t>(d)]; }
+  Direction& direction(int d) { return dir_[static_cast<std::size_t>(d)]; }
+  int buffer_messages() const { return params_.buffer_messages; }
 
  private:
   LinkParams params_;

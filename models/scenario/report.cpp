@@ -176,6 +176,10 @@ ordered_json frame_statistics(const Scenario& sc, const std::string& source, mac
   j["each_pixel_once"] = check.each_pixel_once;
   j["golden_points_previewed"] = check.points_previewed;
   j["golden_points_shaded"] = check.points_shaded;
+  j["faults_injected"] = s.faults_injected;
+  j["diagnoses"] = check.diagnoses;
+  if (check.memory_checked)
+    j["memory_check"] = ordered_json{{"words_checked", check.memory_words_checked}, {"wrong", check.memory_words_wrong}};
   j["bus"] = ordered_json{{"transfers", m.bus().transfers()},
                           {"busy_ms", r6(bus_ms)},
                           {"utilisation", r6(ratio(bus_ms, frame_ms))},

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -17,6 +18,9 @@ struct RunCheck {
   std::size_t values_differing = 0;
   bool each_pixel_once = false;     // rays started = finished, every pixel written once, messages conserved
   std::uint64_t points_previewed = 0, points_shaded = 0;  // the golden renderer's work
+  std::vector<std::string> diagnoses;                      // the machine's and the memory check's findings
+  std::uint64_t memory_words_checked = 0, memory_words_wrong = 0;
+  bool memory_checked = false;
 };
 
 nlohmann::ordered_json frame_statistics(const Scenario& sc, const std::string& source, machine::Div2aMachine& m,

@@ -23,12 +23,14 @@ class Reader {
     if (got) msg += " (got " + got->dump() + ")";
     throw ScenarioError(msg);
   }
-  const json& section(const json& root, const std::string& name, std::initializer_list<const char*> keys) const {
+  const json& section(const json& root, const std::string& name, std::initializer_list<const char*> keys,
+                      const std::string& parent = "") const {
     static const json empty = json::object();
     if (!root.contains(name)) return empty;
     const json& s = root.at(name);
-    if (!s.is_object()) fail(name, "must be an object", &s);
-    only(s, name, keys);
+    const std::string path = parent.empty() ? name : parent + "." + name;
+    if (!s.is_object()) fail(path, "must be an object", &s);
+    only(s, path, keys);
     return s;
   }
   void only(const json& obj, const std::string& path, std::initializer_list<const char*> keys) const {
@@ -135,7 +137,7 @@ Scenario load(const std::string& path, const std::vector<std::string>& overrides
   if (!root.is_object()) r.fail("(top level)", "must be an object");
   for (const std::string& o : overrides) apply_override(r, root, o);
   r.only(root, "", {"name", "purpose", "volume", "machine", "voxel_processor", "view", "render", "dsp", "link", "bus",
-                    "trace", "sweep"});
+                    "trace", "faults", "checks", "sweep"});
   if (root.contains("sweep")) {  // checked here, run by div2a sweep (sweep_points)
     const json& sw = root.at("sweep");
     if (!sw.is_object() || sw.empty()) r.fail("sweep", "must be an object of key.path: [values]", &sw);
@@ -232,6 +234,72 @@ Scenario load(const std::string& path, const std::vector<std::string>& overrides
   sc.trace.max_events = r.integer(t, "trace", "max_events", 5'000'000, 1, 100'000'000);
   sc.trace.vcd_from_cycle = r.integer(t, "trace", "vcd_from_cycle", 0, 0, 2'000'000'000);
   sc.trace.vcd_cycles = r.integer(t, "trace", "vcd_cycles", 2000, 1, 10'000'000);
+
+  const json& ck = r.section(root, "checks", {"lockstep", "watchdog_us", "memory"});
+  mp.checks.memory = r.boolean(ck, "checks", "memory", false);
+  mp.checks.lockstep = r.boolean(ck, "checks", "lockstep", true);
+  mp.checks.watchdog_us = r.number(ck, "checks", "watchdog_us", 10000.0, 0.0, 1e9);
+
+  // Faults (docs/faults.md): each sub-object present turns that fault on.
+  const json& f = r.section(root, "faults", {"sram_bit_flip", "controller_upset", "drop_message", "duplicate_message",
+                                           "stuck_link", "stuck_result_fifo"});
+  const int pmax = mp.memory.p - 1;
+  auto direction = [&](const json& o, const std::string& path) {
+    return r.choice(o, path, "direction", "up", {"up", "down"}) == "up" ? 0 : 1;
+  };
+  if (f.contains("sram_bit_flip")) {
+    const json& o = r.section(f, "sram_bit_flip", {"processor", "voxel", "bit"}, "faults");
+    auto& b = mp.faults.sram_bit_flip;
+    b.on = true;
+    b.processor = r.integer(o, "faults.sram_bit_flip", "processor", 0, 0, pmax);
+    b.bit = r.integer(o, "faults.sram_bit_flip", "bit", 11, 0, kValueBits + kSegmentBits - 1);
+    if (!o.contains("voxel") || !o.at("voxel").is_array() || o.at("voxel").size() != 3)
+      r.fail("faults.sram_bit_flip.voxel", "must be [x, y, z]", o.contains("voxel") ? &o.at("voxel") : nullptr);
+    for (int k = 0; k < 3; ++k) {
+      const json& c = o.at("voxel").at(static_cast<std::size_t>(k));
+      if (!c.is_number_integer() || c.get<long long>() < 0 || c.get<long long>() >= mp.memory.clen)
+        r.fail("faults.sram_bit_flip.voxel", "each coordinate must be an integer from 0 to clen-1 = " +
+                                                 std::to_string(mp.memory.clen - 1), &c);
+      b.voxel[static_cast<std::size_t>(k)] = c.get<int>();
+    }
+  }
+  if (f.contains("controller_upset")) {
+    const json& o = r.section(f, "controller_upset", {"processor", "chip", "cycle", "bit"}, "faults");
+    auto& u = mp.faults.controller_upset;
+    u.on = true;
+    u.processor = r.integer(o, "faults.controller_upset", "processor", 0, 0, pmax);
+    const std::string chip = r.choice(o, "faults.controller_upset", "chip", "vi", {"ag", "vi", "si"});
+    u.chip = chip == "ag" ? 0 : chip == "vi" ? 1 : 2;
+    u.cycle = static_cast<std::uint64_t>(r.integer(o, "faults.controller_upset", "cycle", 1000, 0, 2000000000));
+    u.bit = r.integer(o, "faults.controller_upset", "bit", 0, 0, 4);
+  }
+  for (const char* name : {"drop_message", "duplicate_message"}) {
+    if (!f.contains(name)) continue;
+    const std::string path = std::string("faults.") + name;
+    const json& o = r.section(f, name, {"link", "direction", "message"}, "faults");
+    auto& m = std::string(name) == "drop_message" ? mp.faults.drop_message : mp.faults.duplicate_message;
+    if (mp.memory.p < 2) r.fail(path, "needs a ring: p at least 2");
+    m.on = true;
+    m.link = r.integer(o, path, "link", 0, 0, pmax);
+    m.direction = direction(o, path);
+    m.message = static_cast<std::uint64_t>(r.integer(o, path, "message", 1, 1, 2000000000));
+  }
+  if (f.contains("stuck_link")) {
+    const json& o = r.section(f, "stuck_link", {"link", "direction", "at_us"}, "faults");
+    if (mp.memory.p < 2) r.fail("faults.stuck_link", "needs a ring: p at least 2");
+    auto& s = mp.faults.stuck_link;
+    s.on = true;
+    s.link = r.integer(o, "faults.stuck_link", "link", 0, 0, pmax);
+    s.direction = direction(o, "faults.stuck_link");
+    s.at_ns = r.number(o, "faults.stuck_link", "at_us", 0.0, 0.0, 1e9) * 1e3;
+  }
+  if (f.contains("stuck_result_fifo")) {
+    const json& o = r.section(f, "stuck_result_fifo", {"processor", "at_us"}, "faults");
+    auto& s = mp.faults.stuck_result_fifo;
+    s.on = true;
+    s.processor = r.integer(o, "faults.stuck_result_fifo", "processor", 0, 0, pmax);
+    s.at_ns = r.number(o, "faults.stuck_result_fifo", "at_us", 0.0, 0.0, 1e9) * 1e3;
+  }
 
   mp.render.lut = render::default_lut();
   if (sc.volume.kind == "marschner-lobb") mp.render.lut[1] = LutEntry{220, 200, 120, 40, 120};

@@ -252,6 +252,12 @@ std::uint64_t VoxelProcessor::store_volume(const Volume& volume) {
 
 void VoxelProcessor::inject_controller_upset(int chip, std::uint64_t at, int bit) { upset_ = Upset{chip, at, bit}; }
 
+bool VoxelProcessor::inject_sram_bit_flip(const Voxel3& v, int bit, int& bank, std::uint32_t& address) {
+  if (!ag_.store_address({v.x, v.y, v.z}, bank, address)) return false;
+  banks_[static_cast<std::size_t>(bank)]->flip_bit(address, bit);
+  return true;
+}
+
 void VoxelProcessor::step() {
   if (upset_ && upset_->at == cycle_) {  // a single-event upset in one controller copy
     Controller& c = upset_->chip == 0 ? ag_.controller() : upset_->chip == 1 ? vi_.controller() : si_.controller();
@@ -267,7 +273,7 @@ void VoxelProcessor::step() {
   ++cycle_;
   ++stats_.instruction_fifo_fill[static_cast<std::size_t>(ag_.fifo_count())];
   ++stats_.result_fifo_fill[static_cast<std::size_t>(vi_.result_count())];
-  if (vi_.hold(t_)) {  // the result FIFO is full and a record waits: every stage holds (docs)
+  if (vi_.hold(t_) || (cycle_ > stuck_fifo_at_ && vi_.record_waiting(t_))) {  // the result FIFO takes no record: every stage holds (docs)
     ++hold_cycles_;
     ++stats_.result_fifo_full;
     if (lockstep_check_) check_lockstep(IssueDecision{}, IssueDecision{}, IssueDecision{});
@@ -347,7 +353,10 @@ void VoxelProcessor::check_lockstep(const IssueDecision& a, const IssueDecision&
     what = "SI controller state differs from the AG's";
   else if (a.cv != v.cv || a.pop != v.pop) what = "VI stage-1 control vector differs from the AG's";
   else if (a.cv != s.cv || a.pop != s.pop) what = "SI stage-1 control vector differs from the AG's";
-  if (!what.empty()) mismatch_ = LockstepMismatch{cycle_ - 1, what};
+  if (!what.empty()) {
+    mismatch_ = LockstepMismatch{cycle_ - 1, what};
+    if (stop_on_mismatch_) sc_core::sc_stop();
+  }
 }
 
 std::vector<VoxelProcessor::ChipPins> VoxelProcessor::pin_report() const {

@@ -124,7 +124,17 @@ class VoxelProcessor : public sc_core::sc_module {
   const std::optional<LockstepMismatch>& lockstep_mismatch() const { return mismatch_; }
   // Flips bit `bit` of the controller state of chip 0 (AG), 1 (VI) or 2 (SI) before cycle `at`.
   void inject_controller_upset(int chip, std::uint64_t at, int bit);
+  // A lockstep mismatch stops the simulation (sc_stop), so that a corrupted pipeline cannot hang
+  // or lie; the mismatch stays readable.
+  void set_stop_on_mismatch(bool on) { stop_on_mismatch_ = on; }
+  // Flips one bit (0..11 value, 12..19 segment) of the word that stores `voxel` here; returns
+  // false when this processor does not store it. bank/address tell which word.
+  bool inject_sram_bit_flip(const Voxel3& voxel, int bit, int& bank, std::uint32_t& address);
+  // From cycle `at` on the result FIFO accepts no record (its write enable stuck): the pipeline holds.
+  void inject_stuck_result_fifo(std::uint64_t at) { stuck_fifo_at_ = at; }
+  bool result_fifo_stuck() const { return cycle_ >= stuck_fifo_at_; }
   SramBank& bank(int b) { return *banks_[static_cast<std::size_t>(b)]; }
+  const SramBank& bank(int b) const { return *banks_[static_cast<std::size_t>(b)]; }
   const Geometry& geometry() const { return geometry_; }
   const VoxelProcessorParams& params() const { return params_; }
   VoxelValue threshold() const { return vi_.threshold(); }
@@ -183,6 +193,8 @@ class VoxelProcessor : public sc_core::sc_module {
     int bit;
   };
   std::optional<Upset> upset_;
+  bool stop_on_mismatch_ = false;
+  std::uint64_t stuck_fifo_at_ = ~0ull;
 
   VoxelProcessorStats stats_;
   TraceRecorder* events_ = nullptr;

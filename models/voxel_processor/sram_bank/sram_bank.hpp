@@ -40,6 +40,11 @@ class SramBank : public sc_core::sc_module {
   VoxelValue peek_value(std::uint32_t a) const { return value_[a]; }
   SegmentNumber peek_segment(std::uint32_t a) const { return segment_[a]; }
   void poke_value(std::uint32_t a, VoxelValue v) { value_[a] = static_cast<VoxelValue>(v & kValueMax); }
+  // Bits 0..11 are the value, 12..19 the segment number of the word.
+  void flip_bit(std::uint32_t a, int bit) {
+    if (bit < kValueBits) value_[a] = static_cast<VoxelValue>(value_[a] ^ (1u << bit));
+    else segment_[a] = static_cast<SegmentNumber>(segment_[a] ^ (1u << (bit - kValueBits)));
+  }
 
  private:
   std::vector<VoxelValue> value_;

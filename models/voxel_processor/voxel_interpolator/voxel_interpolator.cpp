@@ -33,8 +33,8 @@ std::vector<PinGroup> VoxelInterpolator::pins() const {
 
 
 
-bool VoxelInterpolator::hold(std::uint64_t t) const {
-  if (!results_.full() || t < kStageFifoWrite - kStageIssue) return false;
+bool VoxelInterpolator::record_waiting(std::uint64_t t) const {
+  if (t < kStageFifoWrite - kStageIssue) return false;
   const Slot& s = slot(t - (kStageFifoWrite - kStageIssue));
   return s.cv.valid() && s.cv.flag(ControlVector::kRecord) && !s.cv.flag(ControlVector::kSquash);
 }

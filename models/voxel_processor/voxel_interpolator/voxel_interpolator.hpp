@@ -50,7 +50,8 @@ class VoxelInterpolator : public sc_core::sc_module {
   void push(const ViOperands& op) { fifo_.push(op); }
 
   // Per cycle (see VoxelProcessor::step for the order).
-  bool hold(std::uint64_t t) const;               // result FIFO full and a record waiting
+  bool hold(std::uint64_t t) const { return results_.full() && record_waiting(t); }  // full, and a record waits
+  bool record_waiting(std::uint64_t t) const;     // stage 38 holds a record for the result FIFO
   void back_end(std::uint64_t t);                 // stages 38..5, FIFO write
   void memory_input(std::uint64_t t, const MemoryCommand& ag, const BankData& data);  // R4
   IssueDecision stage1(std::uint64_t t, bool sync_stop, std::array<std::uint8_t, 3>& carries);

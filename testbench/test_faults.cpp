@@ -1,0 +1,176 @@
+// Injected faults, each caught with a diagnosis instead of a hang or a wrong image passed off as
+// right (docs/faults.md): an SRAM bit flip (the memory check names the word), a controller upset
+// (the lockstep check names the cycle), a dropped or duplicated ray message (the conservation
+// check names the pixel), a stopped link or result FIFO and a ring deadlock of bounded buffers
+// (the progress watchdog says what waits on what).
+#include <catch2/catch.hpp>
+
+#include <string>
+
+#include "checks/memory_check.hpp"
+#include "golden/golden_renderer.hpp"
+#include "machine/div2a_machine.hpp"
+#include "testbench/vp_harness.hpp"
+#include "volume/generators.hpp"
+
+using namespace div2a;
+
+namespace {
+machine::MachineParams small(int p = 4, int ilv = 2) {
+  machine::MachineParams mp;
+  mp.memory.clen = 64;
+  mp.memory.p = p;
+  mp.memory.ilv = ilv;
+  mp.render.view.width = mp.render.view.height = 48;
+  mp.render.view.perspective = true;
+  mp.render.lut = render::default_lut();
+  return mp;
+}
+bool mentions(const std::vector<std::string>& lines, const std::string& what) {
+  for (const auto& l : lines)
+    if (l.find(what) != std::string::npos) return true;
+  return false;
+}
+std::string all(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const auto& l : lines) s += l + "\n";
+  return s;
+}
+}  // namespace
+
+TEST_CASE("without faults the checks find nothing", "[faults]") {
+  const machine::MachineParams mp = small();
+  const Volume vol = make_head_phantom(64);
+  vptest::fresh_simcontext();
+  machine::Div2aMachine m("div2a", mp, vol);
+  m.render_frame();
+  CHECK(m.stats().diagnoses.empty());
+  for (int i = 0; i < mp.memory.p; ++i) {
+    const checks::MemoryCheck mc = checks::check_voxel_memory(vol, m.image_processor(i).voxel_processor);
+    CHECK(mc.wrong == 0);
+    CHECK(mc.words_checked > 0);
+  }
+}
+
+TEST_CASE("an SRAM bit flip changes the frame and the memory check names the bank, address and voxel", "[faults]") {
+  machine::MachineParams mp = small();
+  const Volume vol = make_head_phantom(64);
+  const Image want = golden::render(vol, mp.render);
+  mp.faults.sram_bit_flip.on = true;
+  mp.faults.sram_bit_flip.processor = 2;
+  mp.faults.sram_bit_flip.voxel = {48, 41, 38};  // on the skull, where the rays see it
+  mp.faults.sram_bit_flip.bit = 11;
+  vptest::fresh_simcontext();
+  machine::Div2aMachine m("div2a", mp, vol);
+  const Image got = m.render_frame();
+  CHECK(got.rgba != want.rgba);  // the golden comparison catches it
+  const checks::MemoryCheck mc = checks::check_voxel_memory(vol, m.image_processor(2).voxel_processor);
+  REQUIRE(mc.wrong == 1);
+  INFO(mc.reports[0]);
+  CHECK(mc.reports[0].find("processor 2, bank 2") != std::string::npos);  // bank bz.by.bx = 0.1.0 of (48,41,38)
+  CHECK(mc.reports[0].find("voxel 48,41,38") != std::string::npos);
+  CHECK(checks::check_voxel_memory(vol, m.image_processor(1).voxel_processor).wrong == 0);
+}
+
+TEST_CASE("a controller upset is caught by the lockstep check, which names the cycle and stops the frame", "[faults]") {
+  machine::MachineParams mp = small();
+  mp.faults.controller_upset.on = true;
+  mp.faults.controller_upset.processor = 1;
+  mp.faults.controller_upset.chip = 1;  // VI
+  mp.faults.controller_upset.cycle = 5000;
+  mp.faults.controller_upset.bit = 1;
+  const Volume vol = make_head_phantom(64);
+  vptest::fresh_simcontext();
+  machine::Div2aMachine m("div2a", mp, vol);
+  m.render_frame();
+  INFO(all(m.stats().diagnoses));
+  CHECK(mentions(m.stats().diagnoses, "lockstep: processor 1's controller copies disagree at cycle 5000 of the frame"));
+}
+
+TEST_CASE("a dropped ray message is caught by the conservation check, which names the pixel", "[faults]") {
+  machine::MachineParams mp = small();
+  mp.faults.drop_message.on = true;
+  mp.faults.drop_message.link = 1;
+  mp.faults.drop_message.message = 5;
+  const Volume vol = make_head_phantom(64);
+  vptest::fresh_simcontext();
+  machine::Div2aMachine m("div2a", mp, vol);
+  m.render_frame();
+  const auto& d = m.stats().diagnoses;
+  INFO(all(d));
+  CHECK(mentions(d, "1 ray(s) started, 0 final value(s) in the frame buffer"));
+  CHECK(mentions(d, "1 pixels never finished"));
+  CHECK(mentions(d, "watchdog: no progress"));  // the frame never completes: the watchdog ends it
+  CHECK(mentions(d, "link 1 up (P1 -> P2) took 1 messages that never arrived"));
+}
+
+TEST_CASE("a duplicated ray message is caught by the conservation check: a pixel written twice", "[faults]") {
+  machine::MachineParams mp = small();
+  mp.faults.duplicate_message.on = true;
+  mp.faults.duplicate_message.link = 1;
+  mp.faults.duplicate_message.message = 5;
+  const Volume vol = make_head_phantom(64);
+  vptest::fresh_simcontext();
+  machine::Div2aMachine m("div2a", mp, vol);
+  m.render_frame();
+  const auto& d = m.stats().diagnoses;
+  INFO(all(d));
+  CHECK(mentions(d, "1 ray(s) started, 2 final value(s) in the frame buffer"));
+  CHECK(mentions(d, "ray messages sent"));
+}
+
+TEST_CASE("a link that stops is caught by the watchdog, which names the link and who waits for it", "[faults][watchdog]") {
+  machine::MachineParams mp = small();
+  mp.faults.stuck_link.on = true;
+  mp.faults.stuck_link.link = 1;
+  mp.faults.stuck_link.at_ns = 2e6;
+  const Volume vol = make_head_phantom(64);
+  vptest::fresh_simcontext();
+  machine::Div2aMachine m("div2a", mp, vol);
+  m.render_frame();
+  const auto& d = m.stats().diagnoses;
+  INFO(all(d));
+  CHECK(mentions(d, "watchdog: no progress for 10000 us"));
+  CHECK(mentions(d, "link 1 up (P1 -> P2) took 16 messages that never arrived"));
+  CHECK(mentions(d, "P2's receive buffer is full"));
+}
+
+TEST_CASE("a result FIFO that stops accepting is caught by the watchdog, which names the waiting DSP", "[faults][watchdog]") {
+  machine::MachineParams mp = small();
+  mp.faults.stuck_result_fifo.on = true;
+  mp.faults.stuck_result_fifo.processor = 2;
+  mp.faults.stuck_result_fifo.at_ns = 3e6;
+  mp.checks.watchdog_us = 2000;
+  const Volume vol = make_head_phantom(64);
+  vptest::fresh_simcontext();
+  machine::Div2aMachine m("div2a", mp, vol);
+  m.render_frame();
+  const auto& d = m.stats().diagnoses;
+  INFO(all(d));
+  CHECK(mentions(d, "watchdog: no progress for 2000 us"));
+  CHECK(mentions(d, "P2's ray tracing processor has waited"));
+  CHECK(mentions(d, "the result FIFO accepts no record"));
+}
+
+TEST_CASE("bounded receive buffers can deadlock the ring; the watchdog reports the cycle of waits", "[faults][watchdog]") {
+  // Resampling steps as long as a subcube make segments hop over subcubes (ddist 2 and 3), so
+  // that every I/O processor holds a message to forward while the next one's one-place buffer
+  // is full: a cycle of waits around the ring.
+  machine::MachineParams mp = small(8, 2);
+  mp.link.buffer_messages = 1;
+  mp.render.view.step = 4;
+  const Volume vol = make_head_phantom(64);
+  vptest::fresh_simcontext();
+  machine::Div2aMachine m("div2a", mp, vol);
+  m.render_frame();
+  const auto& d = m.stats().diagnoses;
+  INFO(all(d));
+  CHECK(mentions(d, "a cycle of waits around the ring (deadlock of bounded buffers)"));
+  CHECK(mentions(d, "pixels never finished"));
+  // The same frame with room for 16 messages finishes.
+  mp.link.buffer_messages = 16;
+  vptest::fresh_simcontext();
+  machine::Div2aMachine ok("div2a", mp, vol);
+  ok.render_frame();
+  CHECK(ok.stats().diagnoses.empty());
+}
