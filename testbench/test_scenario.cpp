@@ -75,8 +75,8 @@ TEST_CASE("bad scenarios: one line with the key path and the rule", "[scenario]"
   CHECK(error_of("{\"machine\": {\"p\": 16, \"colour\": 1}}") ==
         "machine.colour: unknown key; allowed here: ilv, p");
   CHECK(error_of("{\"mashine\": {}}").rfind("mashine: unknown key; allowed here:", 0) == 0);
-  CHECK(error_of("{\"machine\": {\"p\": \"16\"}}") == "machine.p: must be an integer (got \"16\")");
-  CHECK(error_of("{\"machine\": {\"p\": 16.5}}") == "machine.p: must be an integer (got 16.5)");
+  CHECK(error_of("{\"machine\": {\"p\": \"16\"}}") == "machine.p: must be an integer from 1 to 128 (got \"16\")");
+  CHECK(error_of("{\"machine\": {\"p\": 16.5}}") == "machine.p: must be an integer from 1 to 128 (got 16.5)");
   CHECK(error_of("{\"machine\": {\"p\": 256}}") == "machine.p: must be from 1 to 128 (got 256)");
   CHECK(error_of("{\"machine\": {\"p\": 12}}") == "machine.p: must be a power of two from 1 to 128 (got 12)");
   CHECK(error_of("{\"volume\": {\"clen\": 64}, \"machine\": {\"p\": 16, \"ilv\": 2}}")
@@ -94,6 +94,11 @@ TEST_CASE("bad scenarios: one line with the key path and the rule", "[scenario]"
   CHECK(error_of("{\"volume\": {\"kind\": \"nifti\"}}") == "volume.file: is required when volume.kind is nifti");
   CHECK(error_of("{\"volume\": []}") == "volume: must be an object (got [])");
   CHECK(error_of("[1, 2]") == "(top level): must be an object");
+  CHECK(error_of("{\"link\": {\"latency_ns\": \"fast\"}}") == "link.latency_ns: must be a number from 0 to 1e+09 (got \"fast\")");
+  CHECK(error_of("{\"voxel_processor\": {\"clock_period_ns\": \"fast\"}}") ==
+        "voxel_processor.clock_period_ns: must be a number from 1 to 1000 or \"tmin\" (got \"fast\")");
+  CHECK(error_of("") == "empty file (a scenario is a JSON object; {} takes every default)");
   CHECK(error_of("{\"machine\": {\"p\": 16,}").rfind("not valid JSON (byte", 0) == 0);
   CHECK_THROWS_WITH(scenario::load("/nonexistent/s.json"), "/nonexistent/s.json: cannot open");
+  CHECK_THROWS_WITH(scenario::load("/tmp"), "/tmp: cannot open: is a directory");
 }

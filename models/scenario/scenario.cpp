@@ -1,6 +1,7 @@
 #include "scenario/scenario.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <set>
@@ -44,18 +45,20 @@ class Reader {
     if (!s.contains(key)) return def;
     const json& v = s.at(key);
     const std::string k = path + "." + key;
-    if (!v.is_number()) fail(k, "must be a number", &v);
+    const std::string range = "from " + fmt(lo) + " to " + fmt(hi);
+    if (!v.is_number()) fail(k, "must be a number " + range, &v);
     const double d = v.get<double>();
-    if (!(d >= lo && d <= hi)) fail(k, "must be from " + fmt(lo) + " to " + fmt(hi), &v);
+    if (!(d >= lo && d <= hi)) fail(k, "must be " + range, &v);
     return d;
   }
   int integer(const json& s, const std::string& path, const char* key, int def, long lo, long hi) const {
     if (!s.contains(key)) return def;
     const json& v = s.at(key);
     const std::string k = path + "." + key;
-    if (!v.is_number_integer()) fail(k, "must be an integer", &v);
+    const std::string range = "from " + std::to_string(lo) + " to " + std::to_string(hi);
+    if (!v.is_number_integer()) fail(k, "must be an integer " + range, &v);
     const long long d = v.get<long long>();
-    if (d < lo || d > hi) fail(k, "must be from " + std::to_string(lo) + " to " + std::to_string(hi), &v);
+    if (d < lo || d > hi) fail(k, "must be " + range, &v);
     return static_cast<int>(d);
   }
   bool boolean(const json& s, const std::string& path, const char* key, bool def) const {
@@ -93,6 +96,22 @@ class Reader {
   std::string file_;
 };
 
+// The file as JSON (comments allowed), or one line saying why not: missing, a directory (which
+// the stream would only report as a read error without the file's name), empty, or not JSON.
+json parse_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ScenarioError(path + ": cannot open: is a directory");
+  std::ifstream in(path);
+  if (!in) throw ScenarioError(path + ": cannot open");
+  if (in.peek() == std::ifstream::traits_type::eof())
+    throw ScenarioError(path + ": empty file (a scenario is a JSON object; {} takes every default)");
+  try {
+    return json::parse(in, nullptr, true, true);
+  } catch (const json::parse_error& e) {
+    throw ScenarioError(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
+  }
+}
+
 void apply_override(const Reader& r, json& root, const std::string& item) {
   const std::size_t eq = item.find('=');
   if (eq == std::string::npos || eq == 0) r.fail("--set " + item, "must be key.path=value");
@@ -124,14 +143,7 @@ void apply_override(const Reader& r, json& root, const std::string& item) {
 
 Scenario load(const std::string& path, const std::vector<std::string>& overrides) {
   Reader r(path);
-  std::ifstream in(path);
-  if (!in) throw ScenarioError(path + ": cannot open");
-  json root;
-  try {
-    root = json::parse(in, nullptr, true, true);  // comments allowed
-  } catch (const json::parse_error& e) {
-    throw ScenarioError(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
-  }
+  json root = parse_file(path);
   if (!root.is_object()) r.fail("(top level)", "must be an object");
   for (const std::string& o : overrides) apply_override(r, root, o);
   r.only(root, "", {"name", "purpose", "volume", "machine", "voxel_processor", "view", "render", "dsp", "link", "bus",
@@ -169,6 +181,8 @@ Scenario load(const std::string& path, const std::vector<std::string>& overrides
   mp.result_fifo_depth = r.integer(q, "voxel_processor", "result_fifo_depth", kResultFifoDepth, 1, kMaxResultFifoDepth);
   // "tmin": the period the memory path allows for the placement, corner and SRAM (docs/clocking.md).
   const bool derive = q.contains("clock_period_ns") && q.at("clock_period_ns") == json("tmin");
+  if (!derive && q.contains("clock_period_ns") && q.at("clock_period_ns").is_string())
+    r.fail("voxel_processor.clock_period_ns", "must be a number from 1 to 1000 or \"tmin\"", &q.at("clock_period_ns"));
   if (!derive) mp.vp_clock_period_ns = r.number(q, "voxel_processor", "clock_period_ns", 25.0, 1.0, 1000.0);
   mp.sram_access_ns = r.number(q, "voxel_processor", "sram_access_ns", 20.0, 1.0, 1000.0);
   mp.r3 = r.choice(q, "voxel_processor", "r3", "external", {"external", "inside"}) == "inside"
@@ -254,14 +268,7 @@ Scenario load(const std::string& path, const std::vector<std::string>& overrides
 namespace div2a::scenario {
 
 std::vector<std::vector<std::string>> sweep_points(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ScenarioError(path + ": cannot open");
-  json root;
-  try {
-    root = json::parse(in, nullptr, true, true);
-  } catch (const json::parse_error& e) {
-    throw ScenarioError(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
-  }
+  const json root = parse_file(path);
   if (!root.is_object() || !root.contains("sweep") || !root.at("sweep").is_object())
     throw ScenarioError(path + ": sweep: the scenario has no sweep (an object of key.path: [values])");
   std::vector<std::vector<std::string>> points{{}};
