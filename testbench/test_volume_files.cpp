@@ -155,7 +155,7 @@ TEST_CASE("labels as segment numbers: same space, at most 255, remapping", "[vol
   write(vp, nifti(10, 10, 10, 2, false, ramp));
   write(lp, nifti(10, 10, 10, 4, false, labels3));
   const Samples v = read_nifti(vp), l = read_nifti(lp);
-  CHECK_THROWS_WITH(make_volume(vp, v, &l, lp), lp + ": label 300 is above 255 (use label remapping)");
+  CHECK_THROWS_WITH(make_volume(vp, v, &l, lp), lp + ": label 300 is above 255: labels must be 0 to 255 unless remapped (volume.remap_labels, --remap-labels)");
   const Volume r = make_volume(vp, v, &l, lp, true);
   const int o = (32 - 10) / 2;
   CHECK(r.segment_at(Voxel3{o + 0, o, o}) == 0);  // label 0 stays 0
@@ -163,7 +163,7 @@ TEST_CASE("labels as segment numbers: same space, at most 255, remapping", "[vol
   CHECK(r.segment_at(Voxel3{o + 2, o, o}) == 2);  // 300 -> 2
   write(lp, nifti(10, 10, 10, 16, false, [](std::size_t i) { return i % 2 ? 1.5 : 0.0; }));
   const Samples fractional = read_nifti(lp);
-  CHECK_THROWS_WITH(make_volume(vp, v, &fractional, lp), lp + ": labels must be non-negative integers");
+  CHECK_THROWS_WITH(make_volume(vp, v, &fractional, lp), lp + ": labels must be non-negative integers (got 1.5)");
   write(lp, nifti(10, 10, 10, 4, false, [](std::size_t i) { return static_cast<double>(i % 300); }));
   const Samples many = read_nifti(lp);
   CHECK_THROWS_WITH(make_volume(vp, v, &many, lp, true), lp + ": 299 labels; at most 255 fit the 8-bit segment numbers");

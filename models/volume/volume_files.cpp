@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <map>
 
@@ -14,8 +15,8 @@ namespace {
 
 // Up to `limit` bytes of the file, decompressing gzip on the fly (zlib reads plain files as they
 // are). Stops at the limit, so a small header cannot make it inflate gigabytes; a gzip stream that
-// ends before its trailer is an error, not a short file.
-std::vector<unsigned char> read_bytes(const std::string& path, std::size_t limit) {
+// ends before its trailer is an error, not a short file. `plain` tells whether the file was not gzip.
+std::vector<unsigned char> read_bytes(const std::string& path, std::size_t limit, bool* plain = nullptr) {
   gzFile f = gzopen(path.c_str(), "rb");
   if (!f) throw VolumeError(path + ": cannot open");
   std::vector<unsigned char> data;
@@ -23,10 +24,13 @@ std::vector<unsigned char> read_bytes(const std::string& path, std::size_t limit
   while (data.size() < limit) {
     const std::size_t want = std::min(sizeof buf, limit - data.size());
     const int n = gzread(f, buf, static_cast<unsigned>(want));
+    if (plain) *plain = gzdirect(f) != 0;
     if (n < 0) {
       int err = 0;
-      const std::string what = gzerror(f, &err);
+      std::string what = gzerror(f, &err);
       gzclose(f);
+      if (what.rfind(path + ": ", 0) == 0) what.erase(0, path.size() + 2);  // zlib names the file too
+      if (err == Z_DATA_ERROR) throw VolumeError(path + ": corrupt gzip stream (" + what + ")");
       throw VolumeError(path + ": cannot read (" + what + ")");
     }
     if (n == 0) {
@@ -34,7 +38,8 @@ std::vector<unsigned char> read_bytes(const std::string& path, std::size_t limit
       gzerror(f, &err);
       const int closed = gzclose(f);
       if (err == Z_BUF_ERROR || closed == Z_BUF_ERROR)
-        throw VolumeError(path + ": truncated gzip stream after " + std::to_string(data.size()) + " bytes");
+        throw VolumeError(path + ": truncated gzip stream: it ends after " + std::to_string(data.size()) +
+                          " uncompressed bytes");
       if (closed != Z_OK) throw VolumeError(path + ": cannot read (corrupt gzip stream)");
       return data;
     }
@@ -81,13 +86,18 @@ int bytes_of(int datatype) {
 }  // namespace
 
 Samples read_nifti(const std::string& path) {
-  std::vector<unsigned char> d = read_bytes(path, 352);
+  bool plain = true;
+  std::vector<unsigned char> d = read_bytes(path, 352, &plain);
   if (d.empty()) throw VolumeError(path + ": empty file");
   if (d.size() < 348) throw VolumeError(path + ": truncated header (" + std::to_string(d.size()) + " of 348 bytes)");
   bool swap = false;
   const std::int32_t size = get<std::int32_t>(d, 0, false);
   if (size != 348) {
-    if (get<std::int32_t>(d, 0, true) != 348) throw VolumeError(path + ": byte 0: sizeof_hdr is not 348: not a NIfTI-1 file");
+    if (get<std::int32_t>(d, 0, true) != 348) {
+      const bool gz_name = path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0;
+      throw VolumeError(path + ": byte 0: sizeof_hdr is not 348: not a NIfTI-1 file" +
+                        (gz_name && plain ? std::string(" (nor gzip, though the name ends in .gz)") : std::string()));
+    }
     swap = true;  // the other byte order
   }
   if (std::memcmp(&d[344], "n+1\0", 4) != 0) {
@@ -177,14 +187,19 @@ Volume make_volume(const std::string& source, const Samples& v, const Samples* l
   std::map<long, int> remap;
   if (labels) {
     for (double x : labels->values) {
-      if (x != std::floor(x) || x < 0 || x > 1e9) throw VolumeError(label_source + ": labels must be non-negative integers");
+      if (x != std::floor(x) || x < 0 || x > 1e9) {
+        char got[64];
+        std::snprintf(got, sizeof got, "%g", x);
+        throw VolumeError(label_source + ": labels must be non-negative integers (got " + got + ")");
+      }
       if (x > 0) remap.emplace(static_cast<long>(x), 0);
     }
     if (remap.size() > 255) throw VolumeError(label_source + ": " + std::to_string(remap.size()) + " labels; at most 255 fit the 8-bit segment numbers");
     int next = 1;
     for (auto& kv : remap) {
       if (!remap_labels && kv.first > 255)
-        throw VolumeError(label_source + ": label " + std::to_string(kv.first) + " is above 255 (use label remapping)");
+        throw VolumeError(label_source + ": label " + std::to_string(kv.first) +
+                          " is above 255: labels must be 0 to 255 unless remapped (volume.remap_labels, --remap-labels)");
       kv.second = remap_labels ? next++ : static_cast<int>(kv.first);
     }
   }
