@@ -119,12 +119,16 @@ Options parse(int argc, char** argv) {
         is_switch = true;
       }
     if (is_switch) continue;
+    static const char* const valued[] = {"--clen", "--p", "--ilv", "--proc", "--rays", "--seed", "--threshold", "--vcd",
+                                         "--pixels", "--out", "--nifti", "--labels", "--sram-ns", "--volume"};
+    if (std::find_if(std::begin(valued), std::end(valued), [&](const char* k) { return a == k; }) == std::end(valued))
+      usage_error("unknown option '" + a + "' (see --help)");
     if (i + 1 >= argc) usage_error(a + ": needs a value (see --help)");
     const char* v = argv[++i];
-    if (a == "--clen") o.config.clen = static_cast<int>(parse_int("--clen", v, 1, 1 << 20));
-    else if (a == "--p") o.config.p = static_cast<int>(parse_int("--p", v, 1, 1 << 20));
-    else if (a == "--ilv") o.config.ilv = static_cast<int>(parse_int("--ilv", v, 1, 1 << 20));
-    else if (a == "--proc") o.processor = static_cast<int>(parse_int("--proc", v, 0, 1 << 20));
+    if (a == "--clen") o.config.clen = static_cast<int>(parse_int("--clen", v, 32, 512));
+    else if (a == "--p") o.config.p = static_cast<int>(parse_int("--p", v, 1, 128));
+    else if (a == "--ilv") o.config.ilv = static_cast<int>(parse_int("--ilv", v, 1, 64));
+    else if (a == "--proc") o.processor = static_cast<int>(parse_int("--proc", v, 0, 127));
     else if (a == "--rays") o.rays = static_cast<int>(parse_int("--rays", v, 1, 1 << 24));
     else if (a == "--seed") o.seed = static_cast<std::uint32_t>(parse_int("--seed", v, 0, 0x7fffffff));
     else if (a == "--threshold") {
@@ -302,7 +306,14 @@ int run_frame(const scenario::Scenario& sc, const std::string& out, bool progres
   }
   machine::MachineParams mp = sc.machine;
   if (vs.kind == "nifti") mp.memory.clen = from_file.clen;
-  const Geometry g = make_geometry(mp.memory);
+  Geometry g;
+  try {
+    g = make_geometry(mp.memory);
+  } catch (const ConfigError& e) {  // a scenario checks p and ilv against clen; a file's clen is known only now
+    if (vs.kind != "nifti") throw;
+    throw std::runtime_error(vs.file + ": the volume pads to " + std::to_string(from_file.clen) + "^3, too small for machine." +
+                             e.what());
+  }
   ResultDirectory results(out);  // fails before the long work if the results cannot be written
   const std::string source = vs.kind != "nifti" ? vs.kind : vs.file + (vs.labels.empty() ? "" : " + " + vs.labels);
   const int pixels = mp.render.view.width;
@@ -396,16 +407,18 @@ int run_frame(const scenario::Scenario& sc, const std::string& out, bool progres
 // its own (`div2a run` in a child process, up to N at once), one CSV row per run. A run that
 // fails is a row with its error and does not stop the others.
 int sweep_command(int argc, char** argv) {
-  if (argc < 3 || std::string(argv[2]) == "--help") {
+  if (argc < 3) usage_error("sweep: needs a scenario file (see div2a sweep --help)");
+  if (std::string(argv[2]) == "--help" || std::string(argv[2]) == "-h") {
     std::printf("usage: div2a sweep SCENARIO.json [--out DIR] [--jobs N]\n"
                 "Runs every combination of the scenario's \"sweep\" lists (key.path: [values]) and writes DIR/sweep.csv.\n");
-    return argc < 3 ? 2 : 0;
+    return 0;
   }
   const std::string file = argv[2];
   std::string dir = "results/sweep";
   long jobs = sysconf(_SC_NPROCESSORS_ONLN);
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
+    if (a != "--out" && a != "--jobs") usage_error("unknown option '" + a + "' (see div2a sweep --help)");
     if (i + 1 >= argc) usage_error(a + ": needs a value (see div2a sweep --help)");
     if (a == "--out") dir = argv[++i];
     else if (a == "--jobs") jobs = parse_int("--jobs", argv[++i], 1, 64);
@@ -548,6 +561,7 @@ void print_clocking_table(const machine::MachineParams& mp, bool from_scenario) 
 // div2a run|validate|clocking SCENARIO [--set key=value]... [--out DIR] [--no-progress].
 int scenario_command(int argc, char** argv) {
   const std::string cmd = argv[1];
+  if (argc < 3 && cmd != "clocking") usage_error(cmd + ": needs a scenario file (see div2a " + cmd + " --help)");
   if (argc < 3 || std::string(argv[2]) == "--help" || std::string(argv[2]) == "-h") {
     if (cmd == "run")
       std::printf("usage: div2a run SCENARIO.json [--set key.path=value]... [--out DIR] [--no-progress]\n"
@@ -569,7 +583,7 @@ int scenario_command(int argc, char** argv) {
       print_clocking_table(machine::MachineParams{}, false);
       return 0;
     }
-    return argc < 3 ? 2 : 0;
+    return 0;
   }
   std::vector<std::string> sets;
   std::string out;
@@ -580,6 +594,8 @@ int scenario_command(int argc, char** argv) {
       progress = false;
       continue;
     }
+    if (a != "--set" && !(a == "--out" && cmd == "run"))
+      usage_error("unknown option '" + a + "' (see div2a " + cmd + " --help)");
     if (i + 1 >= argc) usage_error(a + ": needs a value (see div2a " + cmd + " --help)");
     if (a == "--set") sets.push_back(argv[++i]);
     else if (a == "--out" && cmd == "run") out = argv[++i];
