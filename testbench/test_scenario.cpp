@@ -94,6 +94,7 @@ TEST_CASE("bad scenarios: one line with the key path and the rule", "[scenario]"
   CHECK(error_of("{\"volume\": {\"kind\": \"nifti\"}}") == "volume.file: is required when volume.kind is nifti");
   CHECK(error_of("{\"volume\": []}") == "volume: must be an object (got [])");
   CHECK(error_of("[1, 2]") == "(top level): must be an object");
+  CHECK(error_of("{\"name\": 5}") == "name: must be a string (got 5)");
   CHECK(error_of("{\"link\": {\"latency_ns\": \"fast\"}}") == "link.latency_ns: must be a number from 0 to 1e+09 (got \"fast\")");
   CHECK(error_of("{\"voxel_processor\": {\"clock_period_ns\": \"fast\"}}") ==
         "voxel_processor.clock_period_ns: must be a number from 1 to 1000 or \"tmin\" (got \"fast\")");

@@ -82,7 +82,7 @@ class Reader {
   std::string text(const json& s, const std::string& path, const char* key) const {
     if (!s.contains(key)) return "";
     const json& v = s.at(key);
-    if (!v.is_string()) fail(path + "." + key, "must be a string", &v);
+    if (!v.is_string()) fail(path.empty() ? key : path + "." + key, "must be a string", &v);
     return v.get<std::string>();
   }
   const std::string& file() const { return file_; }
@@ -157,6 +157,7 @@ Scenario load(const std::string& path, const std::vector<std::string>& overrides
 
   Scenario sc;
   sc.name = r.text(root, "", "name");
+  r.text(root, "", "purpose");  // checked, not kept
   const json& v = r.section(root, "volume", {"kind", "clen", "file", "labels", "remap_labels", "seed"});
   sc.volume.kind = r.choice(v, "volume", "kind", "head", {"head", "sphere", "marschner-lobb", "smooth", "random", "nifti"});
   sc.volume.clen = r.integer(v, "volume", "clen", 256, 32, 512);
