@@ -165,6 +165,9 @@ if(DIV2A_BUILD_TESTS)
   # The command line: bad input gives one clear line and a non-zero exit.
   add_test(NAME cli.rejects_bad_input
            COMMAND ${CMAKE_COMMAND} -E env bash ${CMAKE_CURRENT_SOURCE_DIR}/testbench/cli_bad_input.sh $<TARGET_FILE:div2a>)
+  # The catalogue of bad input: scenarios, --set, sweeps, NIfTI files, command lines (docs/scenarios.md).
+  add_test(NAME cli.bad_input_catalogue COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/testbench/cli_bad_input_catalogue.sh
+           $<TARGET_FILE:div2a> ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME cli.voxel_processor_check COMMAND div2a --vp-check --clen 64 --p 4 --ilv 1 --rays 64)
   add_test(NAME cli.scenario_validate COMMAND div2a validate ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/paper_machine.json)
   add_test(NAME cli.scenario_run COMMAND div2a run ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/small_test.json

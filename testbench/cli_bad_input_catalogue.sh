@@ -1,0 +1,336 @@
+#!/usr/bin/env bash
+# The catalogue of bad input (docs/scenarios.md, "Bad input"): malformed scenario files, --set
+# overrides, sweeps, NIfTI volume and label files and command lines. Each case must exit with 2,
+# print nothing on stdout and exactly one non-empty line on stderr holding the expected fragments
+# (the file, the key path or byte offset, the rule), and a `div2a run ... --out DIR` must leave
+# neither DIR nor a DIR.part-* staging directory. A sweep with one invalid point is checked for
+# its own behaviour instead: that row fails with the error, the others succeed, exit status 1.
+# Usage: cli_bad_input_catalogue.sh DIV2A_BINARY SOURCE_DIR
+set -u
+bin=$1
+src=$2
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+cases=0
+fail=0
+ok() { echo "ok: $*"; }
+bad_case() { echo "FAIL: $*"; fail=1; }
+
+# bad NAME FRAGMENT... -- DIV2A_ARGS...
+bad() {
+  local name=$1 frags=() a prev="" out="" why="" rc n line existed
+  shift
+  while [ $# -gt 0 ] && [ "$1" != "--" ]; do frags+=("$1"); shift; done
+  shift
+  for a in "$@"; do
+    [ "$prev" = "--out" ] && out=$a
+    prev=$a
+  done
+  cases=$((cases + 1))
+  existed=no
+  [ -n "$out" ] && [ -e "$out" ] && existed=yes  # then only no staging directory may be left
+  timeout 20 "$bin" "$@" > "$dir/stdout" 2> "$dir/stderr"
+  rc=$?
+  n=$(grep -c '' "$dir/stderr")
+  line=$(head -n 1 "$dir/stderr")
+  [ "$rc" -eq 2 ] || why+="; exit $rc, expected 2"
+  [ "$n" -eq 1 ] && [ -n "$line" ] && [ -z "$(tail -c 1 "$dir/stderr")" ] || why+="; $n lines on stderr"
+  [ -s "$dir/stdout" ] && why+="; stdout not empty: $(head -c 200 "$dir/stdout")"
+  for a in "${frags[@]}"; do
+    [[ "$line" == *"$a"* ]] || why+="; no '$a' in the line"
+  done
+  if [ -n "$out" ]; then
+    [ "$existed" = no ] && [ -e "$out" ] && why+="; $out was left behind"
+    compgen -G "$out.part-*" > /dev/null && why+="; a staging directory $out.part-* was left behind"
+  fi
+  if [ -n "$why" ]; then
+    bad_case "$name${why}: stderr: $(head -c 600 "$dir/stderr")"
+  else
+    ok "$name -> $line"
+  fi
+}
+
+# scen NAME JSON FRAGMENT... [-- MORE_ARGS...]: the scenario text in NAME.json, run as
+# `div2a run FILE MORE_ARGS --out DIR`; the line must also name the file.
+scen() {
+  local name=$1 json=$2 frags=()
+  shift 2
+  while [ $# -gt 0 ] && [ "$1" != "--" ]; do frags+=("$1"); shift; done
+  [ $# -gt 0 ] && shift
+  local f="$dir/$name.json"
+  printf '%s' "$json" > "$f"
+  bad "scenario $name" "$f: " "${frags[@]}" -- run "$f" "$@" --out "$dir/out-$name"
+}
+
+# ---------------------------------------------------------------------------------------------
+# Scenario files: unknown keys, wrong types, out-of-range and inconsistent values.
+scen unknown_top_key '{"mashine": {"p": 4}}' "mashine: unknown key; allowed here: bus, dsp"
+scen unknown_machine_key '{"machine": {"p": 4, "colour": 1}}' "machine.colour: unknown key; allowed here: ilv, p"
+scen unknown_trace_key '{"trace": {"event": true}}' "trace.event: unknown key; allowed here:" "events"
+scen unknown_vp_key '{"voxel_processor": {"clock_ns": 25}}' "voxel_processor.clock_ns: unknown key; allowed here:"
+scen section_not_object '{"volume": [64]}' "volume: must be an object (got [64])"
+scen name_not_string '{"name": 5}' "name_not_string.json: name: must be a string (got 5)"
+scen purpose_not_string '{"purpose": ["a", "b"]}' 'purpose_not_string.json: purpose: must be a string (got ["a","b"])'
+scen p_string '{"machine": {"p": "16"}}' 'machine.p: must be an integer from 1 to 128 (got "16")'
+scen p_fraction '{"machine": {"p": 4.5}}' "machine.p: must be an integer from 1 to 128 (got 4.5)"
+scen perspective_number '{"view": {"perspective": 1}}' "view.perspective: must be true or false (got 1)"
+scen latency_string '{"link": {"latency_ns": "fast"}}' 'link.latency_ns: must be a number from 0 to 1e+09 (got "fast")'
+scen r3_unknown '{"voxel_processor": {"r3": "outside"}}' 'voxel_processor.r3: must be one of external, inside (got "outside")'
+scen corner_number '{"voxel_processor": {"corner": 1}}' "voxel_processor.corner: must be one of max, typical, min (got 1)"
+scen arbitration '{"bus": {"arbitration": "lottery"}}' "bus.arbitration: must be one of fcfs, round-robin, fixed-priority"
+scen kind_unknown '{"volume": {"kind": "cube"}}' "volume.kind: must be one of head, sphere, marschner-lobb, smooth, random, nifti"
+scen p_too_big '{"machine": {"p": 256}}' "machine.p: must be from 1 to 128 (got 256)"
+scen threshold_range '{"render": {"threshold": 5000}}' "render.threshold: must be from 0 to 4095 (got 5000)"
+scen step_zero '{"view": {"step": 0}}' "view.step: must be from 0.015625 to 4 (got 0)"
+scen seed_negative '{"volume": {"seed": -1}}' "volume.seed: must be from 0 to 2147483647 (got -1)"
+scen link_too_fast '{"link": {"bytes_per_second": 1e13}}' "link.bytes_per_second: must be from 1000 to 1e+12"
+scen pixels_zero '{"view": {"pixels": 0}}' "view.pixels: must be from 1 to 4096 (got 0)"
+scen p_not_power '{"machine": {"p": 12}}' "machine.p: must be a power of two from 1 to 128 (got 12)"
+scen ilv_not_power '{"volume": {"clen": 64}, "machine": {"p": 1, "ilv": 3}}' "machine.ilv: must be a power of two from 1 to 64 (got 3)"
+scen clen_not_power '{"volume": {"clen": 100}}' "volume.clen: must be a power of two from 32 to 512 (got 100)"
+scen sclen_ilv '{"volume": {"clen": 64}, "machine": {"p": 16, "ilv": 2}}' \
+  "machine.ilv: sclen = clen / (p * ilv) must be at least 4" "give 2 (p * ilv at most 16)"
+scen sclen_p '{"volume": {"clen": 32}, "machine": {"p": 16}}' \
+  "machine.p: sclen = clen / (p * ilv) must be at least 4" "give 2 (p * ilv at most 8)"
+scen clock_below_tmin '{"voxel_processor": {"clock_period_ns": 20}}' \
+  "voxel_processor.clock_period_ns: setup violation at R4: figure 3.8 (external R3), max corner" "Tmin 25.00 ns > clock period 20.00 ns"
+scen clock_r3_inside '{"voxel_processor": {"r3": "inside"}}' \
+  "voxel_processor.clock_period_ns: setup violation at R4: figure 3.7 (R3 inside the AG)" "Tmin 32.25 ns > clock period 25.00 ns"
+scen clock_min_corner_sram '{"voxel_processor": {"corner": "min", "sram_access_ns": 10, "clock_period_ns": 5}}' \
+  "voxel_processor.clock_period_ns: setup violation at R4:" "min corner, 10.00 ns SRAM: Tmin 11.80 ns > clock period 5.00 ns"
+scen clock_range '{"voxel_processor": {"clock_period_ns": 0.5}}' "voxel_processor.clock_period_ns: must be from 1 to 1000 (got 0.5)"
+scen clock_word '{"voxel_processor": {"clock_period_ns": "fast"}}' \
+  'voxel_processor.clock_period_ns: must be a number from 1 to 1000 or "tmin" (got "fast")'
+scen trace_to_before_from '{"trace": {"from_us": 10, "to_us": 5}}' "trace.to_us: must not be below trace.from_us (got 5)"
+scen trace_processor_p '{"machine": {"p": 4}, "volume": {"clen": 64}, "trace": {"processors": [0, 4]}}' \
+  "trace.processors: each must be an integer from 0 to p-1 = 3 (got 4)"
+scen trace_processor_negative '{"trace": {"processors": [-1]}}' "trace.processors: each must be an integer from 0 to p-1 = 15 (got -1)"
+scen trace_processors_not_list '{"trace": {"processors": 5}}' "trace.processors: must be a list of processor numbers (got 5)"
+scen instruction_fifo_0 '{"voxel_processor": {"instruction_fifo_depth": 0}}' "voxel_processor.instruction_fifo_depth: must be from 1 to 15 (got 0)"
+scen instruction_fifo_16 '{"voxel_processor": {"instruction_fifo_depth": 16}}' "voxel_processor.instruction_fifo_depth: must be from 1 to 15 (got 16)"
+scen result_fifo_0 '{"voxel_processor": {"result_fifo_depth": 0}}' "voxel_processor.result_fifo_depth: must be from 1 to 63 (got 0)"
+scen result_fifo_64 '{"voxel_processor": {"result_fifo_depth": 64}}' "voxel_processor.result_fifo_depth: must be from 1 to 63 (got 64)"
+scen nifti_without_file '{"volume": {"kind": "nifti"}}' "volume.file: is required when volume.kind is nifti"
+scen file_for_generated '{"volume": {"kind": "head", "file": "x.nii"}}' "volume.file: only a nifti volume reads files"
+
+# Not a scenario at all.
+scen not_json 'machine p = 4' "not valid JSON (byte 1)"
+scen trailing_comma '{"machine": {"p": 4,}}' "not valid JSON (byte 21)"
+scen top_level_array '[1, 2]' "(top level): must be an object"
+scen top_level_number '42' "(top level): must be an object"
+scen empty_file '' "empty file (a scenario is a JSON object"
+bad "scenario missing_file" "$dir/missing.json: cannot open" -- run "$dir/missing.json" --out "$dir/out-missing"
+bad "scenario is_a_directory" "$dir: cannot open: is a directory" -- validate "$dir"
+
+# --set overrides.
+scen set_without_equals '{}' "--set machine.p: must be key.path=value" -- --set machine.p
+scen set_without_key '{}' "--set =4: must be key.path=value" -- --set =4
+scen set_empty_path_part '{}' "--set machine..p=4: must be key.path=value" -- --set machine..p=4
+scen set_through_number '{"machine": {"p": 4}}' "machine.p: is not an object, cannot set machine.p.x" -- --set machine.p.x=1
+scen set_through_string '{"name": "n"}' "name: is not an object, cannot set name.first" -- --set name.first=1
+scen set_unknown_key '{}' "machine.q: unknown key; allowed here: ilv, p" -- --set machine.q=1
+scen set_out_of_range '{}' "machine.p: must be a power of two from 1 to 128 (got 3)" -- --set machine.p=3
+
+# Sweeps: refused as a whole when a list is empty or the sweep is not an object.
+scen sweep_empty_list '{"sweep": {"machine.p": []}}' "sweep.machine.p: must be a non-empty list of values (got [])"
+scen sweep_not_list '{"sweep": {"machine.p": 4}}' "sweep.machine.p: must be a non-empty list of values (got 4)"
+scen sweep_not_object '{"sweep": [1]}' "sweep: must be an object of key.path: [values] (got [1])"
+printf '%s' '{"volume": {"kind": "sphere", "clen": 32}, "machine": {"p": 1}}' > "$dir/no_sweep.json"
+bad "sweep without a sweep" "$dir/no_sweep.json: sweep: the scenario has no sweep" -- sweep "$dir/no_sweep.json" --out "$dir"
+printf '%s' '{"machine": {"p": 3}, "sweep": {"machine.ilv": [1, 2]}}' > "$dir/bad_base.json"
+bad "sweep of a bad base scenario" "$dir/bad_base.json: machine.p: must be a power of two" -- sweep "$dir/bad_base.json" --out "$dir"
+scen clocking_bad '{"voxel_processor": {"sram_access_ns": 0}}' "voxel_processor.sram_access_ns: must be from 1 to 1000 (got 0)"
+bad "clocking of a bad scenario" "$dir/clocking_bad.json: voxel_processor.sram_access_ns: must be from 1 to 1000" \
+  -- clocking "$dir/clocking_bad.json"
+
+# A sweep whose one point is invalid: that row fails with its error, the other runs, exit 1.
+cases=$((cases + 1))
+mkdir "$dir/sweep"
+printf '%s' '{"volume": {"kind": "sphere", "clen": 32}, "machine": {"p": 1}, "view": {"pixels": 4},
+  "sweep": {"voxel_processor.clock_period_ns": [25, 20]}}' > "$dir/sweep.json"
+timeout 60 "$bin" sweep "$dir/sweep.json" --out "$dir/sweep" --jobs 2 > "$dir/sweep.txt" 2>&1
+rc=$?
+why=""
+[ "$rc" -eq 1 ] || why+="; exit $rc, expected 1"
+grep -q '^0,"voxel_processor.clock_period_ns=25",ok,' "$dir/sweep/sweep.csv" || why+="; the valid point's row is not ok"
+grep -q '^1,"voxel_processor.clock_period_ns=20",failed,.*voxel_processor.clock_period_ns: setup violation at R4' \
+  "$dir/sweep/sweep.csv" || why+="; the invalid point's row does not fail with its error"
+[ -s "$dir/sweep/run0/stats.json" ] || why+="; no run0/stats.json"
+[ -e "$dir/sweep/run1" ] && why+="; the failed run left run1/"
+compgen -G "$dir/sweep/run1.part-*" > /dev/null && why+="; the failed run left a staging directory"
+grep -q "run 1 failed: voxel_processor.clock_period_ns=20" "$dir/sweep.txt" || why+="; the summary does not name the failed run"
+if [ -n "$why" ]; then
+  bad_case "sweep with an invalid point${why}: $(cat "$dir/sweep.txt" "$dir/sweep/sweep.csv" 2> /dev/null)"
+else
+  ok "sweep with an invalid point: exit 1, row 1 failed with its setup violation, row 0 ok"
+fi
+
+# ---------------------------------------------------------------------------------------------
+# NIfTI volume and label files, made here (no binary files in the repository).
+mkdir "$dir/v"
+/usr/bin/python3 - "$dir/v" <<'PY' || bad_case "cannot make the NIfTI files"
+import gzip, os, struct, sys
+d = sys.argv[1]
+def hdr(dims=(3, 4, 4, 4), datatype=2, bitpix=8, vox=352.0, slope=1.0, inter=0.0, magic=b"n+1\0", size=348):
+    h = bytearray(352)
+    struct.pack_into("<i", h, 0, size)
+    struct.pack_into("<8h", h, 40, *(list(dims) + [1] * (8 - len(dims))))
+    struct.pack_into("<hh", h, 70, datatype, bitpix)
+    struct.pack_into("<fff", h, 108, vox, slope, inter)
+    h[344:348] = magic
+    return bytes(h)
+def nii(values=None, fmt="B", **kw):
+    dims = kw.get("dims", (3, 4, 4, 4))
+    if values is None:
+        values = [i % 7 for i in range(dims[1] * dims[2] * dims[3])]
+    return hdr(**kw) + struct.pack("<%d%s" % (len(values), fmt), *values)
+def put(name, data):
+    with open(os.path.join(d, name), "wb") as f:
+        f.write(data)
+good = nii()
+gz = gzip.compress(good)
+corrupt = bytearray(gz)
+corrupt[20:30] = b"\xff" * 10
+files = {
+    "good.nii": good,
+    "empty.nii": b"",
+    "short_header.nii": good[:100],
+    "not_nifti.nii": b"hello, this is not a NIfTI file\n" * 20,
+    "big_endian_garbage.nii": struct.pack(">i", 349) + bytes(400),
+    "wrong_magic.nii": nii(magic=b"abc\0"),
+    "pair_magic.nii": nii(magic=b"ni1\0"),
+    "dim0_2.nii": nii(dims=(2, 4, 4, 1)),
+    "dim0_8.nii": hdr(dims=(8, 4, 4, 4)) + bytes(64),
+    "zero_dim.nii": hdr(dims=(3, 0, 4, 4)),
+    "negative_dim.nii": hdr(dims=(3, 4, -4, 4)),
+    "huge_dim.nii": hdr(dims=(3, 600, 4, 4)),
+    "time_series.nii": nii(dims=(4, 4, 4, 4, 2), values=list(range(128))),
+    "rgb.nii": hdr(datatype=128, bitpix=24) + bytes(192),
+    "bitpix.nii": nii(bitpix=16),
+    "vox_offset.nii": nii(vox=100.0),
+    "nan_slope.nii": nii(slope=float("nan")),
+    "short_data.nii": good[:352 + 30],
+    "nan_sample.nii": nii(datatype=16, bitpix=32, fmt="f", values=[float("nan")] + [1.0] * 63),
+    "plain.nii.gz": b"this is not gzip\n" * 30,
+    "truncated.nii.gz": gz[:len(gz) // 2],
+    "truncated_header.nii.gz": gz[:12],
+    "corrupt.nii.gz": bytes(corrupt),
+    "labels_8.nii": nii(dims=(3, 8, 8, 8), values=[0] * 512),
+    "labels_300.nii": nii(datatype=4, bitpix=16, fmt="h", values=[300] + [1] * 63),
+    "labels_negative.nii": nii(datatype=4, bitpix=16, fmt="h", values=[-1] + [1] * 63),
+    "labels_fraction.nii": nii(datatype=16, bitpix=32, fmt="f", values=[1.5] + [1.0] * 63),
+    "values_8.nii": nii(dims=(3, 8, 8, 8), values=[i % 5 for i in range(512)]),
+    "many_labels.nii": nii(dims=(3, 8, 8, 8), datatype=4, bitpix=16, fmt="h", values=list(range(512))),
+}
+for name, data in files.items():
+    put(name, data)
+PY
+v=$dir/v
+printf '%s' '{"volume": {"kind": "nifti"}, "machine": {"p": 1}, "view": {"pixels": 4}}' > "$dir/nifti.json"
+# vol NAME FILE FRAGMENT... [-- MORE_ARGS...]: div2a run nifti.json with volume.file=FILE.
+vol() {
+  local name=$1 file=$2 frags=()
+  shift 2
+  while [ $# -gt 0 ] && [ "$1" != "--" ]; do frags+=("$1"); shift; done
+  [ $# -gt 0 ] && shift
+  bad "volume $name" "${frags[@]}" -- run "$dir/nifti.json" --set volume.file="$file" "$@" --out "$dir/out-v-$name"
+}
+# The control: the good file renders (so that each bad file differs from it in its defect only).
+"$bin" run "$dir/nifti.json" --set volume.file="$v/good.nii" --out "$dir/out-good" > "$dir/good.txt" 2>&1 \
+  && [ -s "$dir/out-good/stats.json" ] && ok "control: good.nii renders" || bad_case "control: good.nii: $(cat "$dir/good.txt")"
+
+vol empty "$v/empty.nii" "$v/empty.nii: empty file"
+vol missing "$v/missing.nii" "$v/missing.nii: cannot open"
+vol directory "$v" "$v: cannot read (Is a directory)"
+vol short_header "$v/short_header.nii" "$v/short_header.nii: truncated header (100 of 348 bytes)"
+vol not_nifti "$v/not_nifti.nii" "$v/not_nifti.nii: byte 0: sizeof_hdr is not 348: not a NIfTI-1 file"
+vol sizeof_hdr "$v/big_endian_garbage.nii" "$v/big_endian_garbage.nii: byte 0: sizeof_hdr is not 348"
+vol wrong_magic "$v/wrong_magic.nii" "$v/wrong_magic.nii: byte 344: wrong magic (expected \"n+1\")"
+vol pair_magic "$v/pair_magic.nii" "$v/pair_magic.nii: byte 344: a .hdr/.img pair (magic ni1); only single-file .nii is read"
+vol dim0_2 "$v/dim0_2.nii" "$v/dim0_2.nii: byte 40: dim[0] = 2, must be 3 to 7"
+vol dim0_8 "$v/dim0_8.nii" "$v/dim0_8.nii: byte 40: dim[0] = 8, must be 3 to 7"
+vol zero_dim "$v/zero_dim.nii" "$v/zero_dim.nii: byte 42: dimensions 0 x 4 x 4 must each be 1 to 512"
+vol negative_dim "$v/negative_dim.nii" "$v/negative_dim.nii: byte 42: dimensions 4 x -4 x 4 must each be 1 to 512"
+vol huge_dim "$v/huge_dim.nii" "$v/huge_dim.nii: byte 42: dimensions 600 x 4 x 4 must each be 1 to 512"
+vol time_series "$v/time_series.nii" "$v/time_series.nii: byte 48: dim[4] must be 1: only one 3-D volume is read"
+vol datatype "$v/rgb.nii" "$v/rgb.nii: byte 70: datatype 128 is not supported (8/16/32-bit integers, 32/64-bit floats)"
+vol bitpix "$v/bitpix.nii" "$v/bitpix.nii: byte 72: bitpix 16 does not match datatype 2 (8 bits)"
+vol vox_offset "$v/vox_offset.nii" "$v/vox_offset.nii: byte 108: vox_offset must be a whole number of bytes from 348 to 1e6"
+vol nan_slope "$v/nan_slope.nii" "$v/nan_slope.nii: byte 112: scl_slope and scl_inter must be finite numbers"
+vol short_data "$v/short_data.nii" "$v/short_data.nii: truncated: 382 bytes, the header needs 416"
+vol nan_sample "$v/nan_sample.nii" "$v/nan_sample.nii: a sample is not a finite number"
+vol gz_not_gzip "$v/plain.nii.gz" "$v/plain.nii.gz: byte 0: sizeof_hdr is not 348: not a NIfTI-1 file (nor gzip"
+vol gz_truncated "$v/truncated.nii.gz" "$v/truncated.nii.gz: truncated gzip stream: it ends after" "uncompressed bytes"
+vol gz_truncated_header "$v/truncated_header.nii.gz" "$v/truncated_header.nii.gz: truncated gzip stream"
+vol gz_corrupt "$v/corrupt.nii.gz" "$v/corrupt.nii.gz: corrupt gzip stream ("
+vol too_small_for_p "$v/good.nii" "$v/good.nii: the volume pads to 32^3, too small for machine.p: sclen = clen / (p * ilv) must be at least 4" \
+  -- --set machine.p=16
+vol labels_dimensions "$v/good.nii" "$v/labels_8.nii: labels are 8 x 8 x 8 but $v/good.nii is 4 x 4 x 4" \
+  -- --set volume.labels="$v/labels_8.nii"
+vol labels_above_255 "$v/good.nii" "$v/labels_300.nii: label 300 is above 255: labels must be 0 to 255 unless remapped (volume.remap_labels" \
+  -- --set volume.labels="$v/labels_300.nii"
+vol labels_negative "$v/good.nii" "$v/labels_negative.nii: labels must be non-negative integers (got -1)" \
+  -- --set volume.labels="$v/labels_negative.nii"
+vol labels_fraction "$v/good.nii" "$v/labels_fraction.nii: labels must be non-negative integers (got 1.5)" \
+  -- --set volume.labels="$v/labels_fraction.nii"
+vol labels_too_many "$v/values_8.nii" "$v/many_labels.nii: 511 labels; at most 255 fit the 8-bit segment numbers" \
+  -- --set volume.labels="$v/many_labels.nii" --set volume.remap_labels=true
+vol labels_bad_file "$v/good.nii" "$v/short_header.nii: truncated header (100 of 348 bytes)" \
+  -- --set volume.labels="$v/short_header.nii"
+bad "volume --nifti on the command line" "$v/wrong_magic.nii: byte 344: wrong magic" \
+  -- --nifti "$v/wrong_magic.nii" --p 1 --pixels 4 --out "$dir/out-cli-nifti"
+bad "volume --labels on the command line" "$v/labels_300.nii: label 300 is above 255" \
+  -- --nifti "$v/good.nii" --labels "$v/labels_300.nii" --p 1 --pixels 4 --out "$dir/out-cli-labels"
+
+# ---------------------------------------------------------------------------------------------
+# The command line: unknown options, missing values, out-of-range flags.
+good=$src/scenarios/small_test.json
+touch "$dir/a_file"
+bad "cli unknown option" "unknown option '--frobnicate' (see --help)" -- --frobnicate 1
+bad "cli unknown option last" "unknown option '--frobnicate' (see --help)" -- --frobnicate
+bad "cli unknown word" "unknown option 'render' (see --help)" -- render
+bad "cli missing value" "--clen: needs a value (see --help)" -- --clen
+bad "cli missing --out value" "--out: needs a value (see --help)" -- --p 1 --out
+bad "cli --p 0" "--p: must be an integer from 1 to 128 (got '0')" -- --p 0
+bad "cli --p 3" "p: must be a power of two from 1 to 128 (got 3)" -- --p 3 --out "$dir/out-cli-p3"
+bad "cli --clen 1024" "--clen: must be an integer from 32 to 512 (got '1024')" -- --clen 1024
+bad "cli --clen 48" "clen: must be a power of two from 32 to 512 (got 48)" -- --clen 48 --out "$dir/out-cli-clen"
+bad "cli --ilv 128" "--ilv: must be an integer from 1 to 64 (got '128')" -- --ilv 128
+bad "cli sclen" "ilv: sclen = clen / (p * ilv) must be at least 4" -- --clen 64 --p 16 --ilv 2 --out "$dir/out-cli-sclen"
+bad "cli --pixels 0" "--pixels: must be an integer from 1 to 4096 (got '0')" -- --pixels 0
+bad "cli --pixels 5000" "--pixels: must be an integer from 1 to 4096 (got '5000')" -- --pixels 5000
+bad "cli --threshold 4096" "--threshold: must be an integer from 0 to 4095 (got '4096')" -- --threshold 4096
+bad "cli --rays abc" "--rays: must be an integer from 1 to 16777216 (got 'abc')" -- --vp-check --rays abc
+bad "cli --seed -1" "--seed: must be an integer from 0 to 2147483647 (got '-1')" -- --seed -1
+bad "cli --seed 1x" "--seed: must be an integer from 0 to 2147483647 (got '1x')" -- --seed 1x
+bad "cli --proc p" "processor: must be from 0 to p-1 = 3 (got 4)" -- --vp-check --clen 32 --p 4 --proc 4
+bad "cli --sram-ns 0" "--sram-ns: must be an integer from 1 to 1000 (got '0')" -- --clocking --sram-ns 0
+bad "cli --volume cube" "--volume: must be head, sphere, marschner-lobb, smooth or random (got 'cube')" -- --volume cube
+bad "cli --out without parent" "--out: the directory /nonexistent-dir does not exist or is not writable" \
+  -- --clen 32 --p 1 --pixels 4 --out /nonexistent-dir/frame
+bad "cli --out a file" "--out: $dir/a_file is not a writable directory" -- --clen 32 --p 1 --pixels 4 --out "$dir/a_file"
+bad "run without a scenario" "run: needs a scenario file (see div2a run --help)" -- run
+bad "validate without a scenario" "validate: needs a scenario file (see div2a validate --help)" -- validate
+bad "sweep without a scenario" "sweep: needs a scenario file (see div2a sweep --help)" -- sweep
+bad "run unknown option" "unknown option '--pixels' (see div2a run --help)" -- run "$good" --pixels 4 --out "$dir/out-run-opt"
+bad "run stray argument" "unknown option '$good' (see div2a run --help)" -- run "$good" "$good" --out "$dir/out-run-stray"
+bad "run --set without value" "--set: needs a value (see div2a run --help)" -- run "$good" --set
+bad "run --out without value" "--out: needs a value (see div2a run --help)" -- run "$good" --out
+bad "validate --out" "unknown option '--out' (see div2a validate --help)" -- validate "$good" --out "$dir/x"
+bad "validate --no-progress" "unknown option '--no-progress' (see div2a validate --help)" -- validate "$good" --no-progress
+bad "clocking unknown option" "unknown option '--sram-ns' (see div2a clocking --help)" -- clocking "$good" --sram-ns 15
+bad "run --out without parent" "--out: the directory /nonexistent-dir does not exist or is not writable" \
+  -- run "$good" --set view.pixels=4 --out /nonexistent-dir/frame
+bad "sweep --jobs 0" "--jobs: must be an integer from 1 to 64 (got '0')" -- sweep "$dir/sweep.json" --jobs 0
+bad "sweep --jobs 65" "--jobs: must be an integer from 1 to 64 (got '65')" -- sweep "$dir/sweep.json" --jobs 65
+bad "sweep --jobs missing" "--jobs: needs a value (see div2a sweep --help)" -- sweep "$dir/sweep.json" --jobs
+bad "sweep unknown option" "unknown option '--set' (see div2a sweep --help)" -- sweep "$dir/sweep.json" --set machine.p=2
+bad "sweep --out missing dir" "--out: the directory $dir/nope does not exist or is not writable" \
+  -- sweep "$dir/sweep.json" --out "$dir/nope"
+
+echo "$cases cases"
+if [ "$cases" -lt 40 ]; then
+  echo "FAIL: only $cases cases ran (at least 40)"
+  fail=1
+fi
+exit $fail
