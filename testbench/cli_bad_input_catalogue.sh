@@ -64,7 +64,7 @@ scen() {
 
 # ---------------------------------------------------------------------------------------------
 # Scenario files: unknown keys, wrong types, out-of-range and inconsistent values.
-scen unknown_top_key '{"mashine": {"p": 4}}' "mashine: unknown key; allowed here: bus, dsp"
+scen unknown_top_key '{"mashine": {"p": 4}}' "mashine: unknown key; allowed here: bus, checks, dsp, faults"
 scen unknown_machine_key '{"machine": {"p": 4, "colour": 1}}' "machine.colour: unknown key; allowed here: ilv, p"
 scen unknown_trace_key '{"trace": {"event": true}}' "trace.event: unknown key; allowed here:" "events"
 scen unknown_vp_key '{"voxel_processor": {"clock_ns": 25}}' "voxel_processor.clock_ns: unknown key; allowed here:"
@@ -106,6 +106,20 @@ scen trace_processor_p '{"machine": {"p": 4}, "volume": {"clen": 64}, "trace": {
   "trace.processors: each must be an integer from 0 to p-1 = 3 (got 4)"
 scen trace_processor_negative '{"trace": {"processors": [-1]}}' "trace.processors: each must be an integer from 0 to p-1 = 15 (got -1)"
 scen trace_processors_not_list '{"trace": {"processors": 5}}' "trace.processors: must be a list of processor numbers (got 5)"
+# Faults and checks (docs/faults.md).
+scen fault_unknown '{"faults": {"bit_flip": {}}}' "faults.bit_flip: unknown key; allowed here:" "sram_bit_flip"
+scen fault_flip_key '{"faults": {"sram_bit_flip": {"voxel": [1, 2, 3], "bits": 3}}}' "faults.sram_bit_flip.bits: unknown key"
+scen fault_flip_bit '{"faults": {"sram_bit_flip": {"voxel": [1, 2, 3], "bit": 20}}}' "faults.sram_bit_flip.bit: must be from 0 to 19 (got 20)"
+scen fault_flip_voxel '{"faults": {"sram_bit_flip": {"voxel": [1, 2]}}}' "faults.sram_bit_flip.voxel: must be [x, y, z] (got [1,2])"
+scen fault_flip_outside '{"volume": {"clen": 64}, "machine": {"p": 4}, "faults": {"sram_bit_flip": {"voxel": [1, 2, 64]}}}' \
+  "faults.sram_bit_flip.voxel: each coordinate must be an integer from 0 to clen-1 = 63 (got 64)"
+scen fault_flip_processor '{"faults": {"sram_bit_flip": {"processor": 16, "voxel": [1, 2, 3]}}}' "faults.sram_bit_flip.processor: must be from 0 to 15 (got 16)"
+scen fault_upset_chip '{"faults": {"controller_upset": {"chip": "cpu"}}}' "faults.controller_upset.chip: must be one of ag, vi, si (got \"cpu\")"
+scen fault_drop_ring '{"machine": {"p": 1}, "volume": {"clen": 64}, "faults": {"drop_message": {"link": 0}}}' "faults.drop_message: needs a ring: p at least 2"
+scen fault_drop_direction '{"faults": {"drop_message": {"direction": "left"}}}' "faults.drop_message.direction: must be one of up, down (got \"left\")"
+scen fault_stuck_time '{"faults": {"stuck_link": {"at_us": -1}}}' "faults.stuck_link.at_us: must be from 0 to 1e+09 (got -1)"
+scen check_watchdog '{"checks": {"watchdog_us": -5}}' "checks.watchdog_us: must be from 0 to 1e+09 (got -5)"
+scen check_lockstep_type '{"checks": {"lockstep": 1}}' "checks.lockstep: must be true or false (got 1)"
 scen instruction_fifo_0 '{"voxel_processor": {"instruction_fifo_depth": 0}}' "voxel_processor.instruction_fifo_depth: must be from 1 to 15 (got 0)"
 scen instruction_fifo_16 '{"voxel_processor": {"instruction_fifo_depth": 16}}' "voxel_processor.instruction_fifo_depth: must be from 1 to 15 (got 16)"
 scen result_fifo_0 '{"voxel_processor": {"result_fifo_depth": 0}}' "voxel_processor.result_fifo_depth: must be from 1 to 63 (got 0)"
@@ -288,7 +302,7 @@ good=$src/scenarios/small_test.json
 touch "$dir/a_file"
 bad "cli unknown option" "unknown option '--frobnicate' (see --help)" -- --frobnicate 1
 bad "cli unknown option last" "unknown option '--frobnicate' (see --help)" -- --frobnicate
-bad "cli unknown word" "unknown option 'render' (see --help)" -- render
+bad "cli unknown subcommand" "unknown subcommand 'render' (run, validate, sweep, clocking; see --help)" -- render
 bad "cli missing value" "--clen: needs a value (see --help)" -- --clen
 bad "cli missing --out value" "--out: needs a value (see --help)" -- --p 1 --out
 bad "cli --p 0" "--p: must be an integer from 1 to 128 (got '0')" -- --p 0

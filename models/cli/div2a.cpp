@@ -123,7 +123,9 @@ Options parse(int argc, char** argv) {
     static const char* const valued[] = {"--clen", "--p", "--ilv", "--proc", "--rays", "--seed", "--threshold", "--vcd",
                                          "--pixels", "--out", "--nifti", "--labels", "--sram-ns", "--volume"};
     if (std::find_if(std::begin(valued), std::end(valued), [&](const char* k) { return a == k; }) == std::end(valued))
-      usage_error("unknown option '" + a + "' (see --help)");
+      usage_error(i == 1 && a.rfind('-', 0) != 0
+                      ? "unknown subcommand '" + a + "' (run, validate, sweep, clocking; see --help)"
+                      : "unknown option '" + a + "' (see --help)");
     if (i + 1 >= argc) usage_error(a + ": needs a value (see --help)");
     const char* v = argv[++i];
     if (a == "--clen") o.config.clen = static_cast<int>(parse_int("--clen", v, 32, 512));
@@ -330,7 +332,13 @@ int run_frame(const scenario::Scenario& sc, const std::string& out, bool progres
   const Image want = golden::render(volume, mp.render, &gs);
   const auto t1 = std::chrono::steady_clock::now();
   bar.phase("loading the voxel processors");
-  machine::Div2aMachine m("div2a", mp, volume);
+  std::unique_ptr<machine::Div2aMachine> built;
+  try {  // the rules that need the machine itself (a fault's voxel must be stored where it is flipped)
+    built = std::make_unique<machine::Div2aMachine>("div2a", mp, volume);
+  } catch (const ConfigError& e) {
+    throw std::runtime_error((sc.file.empty() ? std::string("div2a") : sc.file) + ": " + e.what());
+  }
+  machine::Div2aMachine& m = *built;
   std::unique_ptr<TraceRecorder> events;
   if (sc.trace.events) {
     TraceRecorder::Filter f;

@@ -63,7 +63,7 @@ void RayTracingProcessor::work(int cycles) {
 }
 
 std::uint32_t RayTracingProcessor::access(bool write, std::uint32_t address, std::uint32_t data) {
-  tlm::tlm_generic_payload t;
+  tlm::tlm_generic_payload& t = payload_;  // one payload for every access: constructing one allocates
   regs::word_payload(t, write, address, &data);
   sc_core::sc_time delay = qk_.get_local_time();
   // Instructions go through P0, results come back through P1 (docs/register-map.md).

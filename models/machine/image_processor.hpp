@@ -76,6 +76,7 @@ class RayTracingProcessor : public sc_core::sc_module {
   ImageProcessorStats& stats_;
   tlm_utils::tlm_quantumkeeper qk_;
   sc_core::sc_time port_access_time_;  // one register access of the DSP (computed once)
+  tlm::tlm_generic_payload payload_;   // reused by every port access
   std::deque<RayMessage> inbox_;       // ray messages for this processor
   sc_core::sc_event inbox_event_;
   Waiting waiting_ = Waiting::Nothing;

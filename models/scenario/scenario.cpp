@@ -158,6 +158,7 @@ Scenario load(const std::string& path, const std::vector<std::string>& overrides
   }
 
   Scenario sc;
+  sc.file = path;
   sc.name = r.text(root, "", "name");
   r.text(root, "", "purpose");  // checked, not kept
   const json& v = r.section(root, "volume", {"kind", "clen", "file", "labels", "remap_labels", "seed"});

@@ -36,6 +36,7 @@ struct TraceSpec {
 };
 
 struct Scenario {
+  std::string file;  // where it was read from (for messages)
   std::string name;
   VolumeSpec volume;
   machine::MachineParams machine;
