@@ -31,6 +31,14 @@ bool mentions(const std::vector<std::string>& lines, const std::string& what) {
     if (l.find(what) != std::string::npos) return true;
   return false;
 }
+// One frame of the head phantom with these parameters: what the checks found.
+std::vector<std::string> diagnoses_of(const machine::MachineParams& mp) {
+  const Volume vol = make_head_phantom(mp.memory.clen);
+  vptest::fresh_simcontext();
+  machine::Div2aMachine m("div2a", mp, vol);
+  m.render_frame();
+  return m.stats().diagnoses;
+}
 std::string all(const std::vector<std::string>& lines) {
   std::string s;
   for (const auto& l : lines) s += l + "\n";
@@ -79,12 +87,9 @@ TEST_CASE("a controller upset is caught by the lockstep check, which names the c
   mp.faults.controller_upset.chip = 1;  // VI
   mp.faults.controller_upset.cycle = 5000;
   mp.faults.controller_upset.bit = 1;
-  const Volume vol = make_head_phantom(64);
-  vptest::fresh_simcontext();
-  machine::Div2aMachine m("div2a", mp, vol);
-  m.render_frame();
-  INFO(all(m.stats().diagnoses));
-  CHECK(mentions(m.stats().diagnoses, "lockstep: processor 1's controller copies disagree at cycle 5000 of the frame"));
+  const auto d = diagnoses_of(mp);
+  INFO(all(d));
+  CHECK(mentions(d, "lockstep: processor 1's controller copies disagree at cycle 5000 of the frame"));
 }
 
 TEST_CASE("a dropped ray message is caught by the conservation check, which names the pixel", "[faults]") {
@@ -92,11 +97,7 @@ TEST_CASE("a dropped ray message is caught by the conservation check, which name
   mp.faults.drop_message.on = true;
   mp.faults.drop_message.link = 1;
   mp.faults.drop_message.message = 5;
-  const Volume vol = make_head_phantom(64);
-  vptest::fresh_simcontext();
-  machine::Div2aMachine m("div2a", mp, vol);
-  m.render_frame();
-  const auto& d = m.stats().diagnoses;
+  const auto d = diagnoses_of(mp);
   INFO(all(d));
   CHECK(mentions(d, "1 ray(s) started, 0 final value(s) in the frame buffer"));
   CHECK(mentions(d, "1 pixels never finished"));
@@ -109,11 +110,7 @@ TEST_CASE("a duplicated ray message is caught by the conservation check: a pixel
   mp.faults.duplicate_message.on = true;
   mp.faults.duplicate_message.link = 1;
   mp.faults.duplicate_message.message = 5;
-  const Volume vol = make_head_phantom(64);
-  vptest::fresh_simcontext();
-  machine::Div2aMachine m("div2a", mp, vol);
-  m.render_frame();
-  const auto& d = m.stats().diagnoses;
+  const auto d = diagnoses_of(mp);
   INFO(all(d));
   CHECK(mentions(d, "1 ray(s) started, 2 final value(s) in the frame buffer"));
   CHECK(mentions(d, "ray messages sent"));
@@ -124,11 +121,7 @@ TEST_CASE("a link that stops is caught by the watchdog, which names the link and
   mp.faults.stuck_link.on = true;
   mp.faults.stuck_link.link = 1;
   mp.faults.stuck_link.at_ns = 2e6;
-  const Volume vol = make_head_phantom(64);
-  vptest::fresh_simcontext();
-  machine::Div2aMachine m("div2a", mp, vol);
-  m.render_frame();
-  const auto& d = m.stats().diagnoses;
+  const auto d = diagnoses_of(mp);
   INFO(all(d));
   CHECK(mentions(d, "watchdog: no progress for 10000 us"));
   CHECK(mentions(d, "link 1 up (P1 -> P2) took 16 messages that never arrived"));
@@ -141,11 +134,7 @@ TEST_CASE("a result FIFO that stops accepting is caught by the watchdog, which n
   mp.faults.stuck_result_fifo.processor = 2;
   mp.faults.stuck_result_fifo.at_ns = 3e6;
   mp.checks.watchdog_us = 2000;
-  const Volume vol = make_head_phantom(64);
-  vptest::fresh_simcontext();
-  machine::Div2aMachine m("div2a", mp, vol);
-  m.render_frame();
-  const auto& d = m.stats().diagnoses;
+  const auto d = diagnoses_of(mp);
   INFO(all(d));
   CHECK(mentions(d, "watchdog: no progress for 2000 us"));
   CHECK(mentions(d, "P2's ray tracing processor has waited"));
@@ -159,18 +148,11 @@ TEST_CASE("bounded receive buffers can deadlock the ring; the watchdog reports t
   machine::MachineParams mp = small(8, 2);
   mp.link.buffer_messages = 1;
   mp.render.view.step = 4;
-  const Volume vol = make_head_phantom(64);
-  vptest::fresh_simcontext();
-  machine::Div2aMachine m("div2a", mp, vol);
-  m.render_frame();
-  const auto& d = m.stats().diagnoses;
+  const auto d = diagnoses_of(mp);
   INFO(all(d));
   CHECK(mentions(d, "a cycle of waits around the ring (deadlock of bounded buffers)"));
   CHECK(mentions(d, "pixels never finished"));
   // The same frame with room for 16 messages finishes.
   mp.link.buffer_messages = 16;
-  vptest::fresh_simcontext();
-  machine::Div2aMachine ok("div2a", mp, vol);
-  ok.render_frame();
-  CHECK(ok.stats().diagnoses.empty());
+  CHECK(diagnoses_of(mp).empty());
 }
