@@ -97,3 +97,9 @@ TEST_CASE("bad scenarios: one line with the key path and the rule", "[scenario]"
   CHECK(error_of("{\"machine\": {\"p\": 16,}").rfind("not valid JSON (byte", 0) == 0);
   CHECK_THROWS_WITH(scenario::load("/nonexistent/s.json"), "/nonexistent/s.json: cannot open");
 }
+
+// Found by fuzz/fuzz_scenario (inputs in fuzz/regressions/fuzz_scenario/).
+TEST_CASE("scenario, found by fuzzing: a --set value that is not UTF-8 is quoted in the error, not a JSON exception", "[scenario][fuzz]") {
+  CHECK(error_of("{}", {"machine.p=\xff"}) == "machine.p: must be an integer (got \"\xef\xbf\xbd\")");
+  CHECK(error_of("{}", {"sweep=\xff"}) == "sweep: must be an object of key.path: [values] (got \"\xef\xbf\xbd\")");
+}

@@ -20,7 +20,8 @@ class Reader {
 
   [[noreturn]] void fail(const std::string& key, const std::string& rule, const json* got = nullptr) const {
     std::string msg = file_ + ": " + key + ": " + rule;
-    if (got) msg += " (got " + got->dump() + ")";
+    // replace: a --set value is any bytes, and dump() throws on what is not UTF-8.
+    if (got) msg += " (got " + got->dump(-1, ' ', false, json::error_handler_t::replace) + ")";
     throw ScenarioError(msg);
   }
   const json& section(const json& root, const std::string& name, std::initializer_list<const char*> keys) const {
