@@ -98,8 +98,23 @@ TEST_CASE("bad scenarios: one line with the key path and the rule", "[scenario]"
   CHECK_THROWS_WITH(scenario::load("/nonexistent/s.json"), "/nonexistent/s.json: cannot open");
 }
 
-// Found by fuzz/fuzz_scenario (inputs in fuzz/regressions/fuzz_scenario/).
-TEST_CASE("scenario, found by fuzzing: a --set value that is not UTF-8 is quoted in the error, not a JSON exception", "[scenario][fuzz]") {
+// Robustness (fuzz/README.md): the first found by fuzz_scenario, the others while writing it;
+// inputs in fuzz/regressions/fuzz_scenario/.
+TEST_CASE("scenario, robustness: a --set value that is not UTF-8 is quoted in the error, not a JSON exception", "[scenario][fuzz]") {
   CHECK(error_of("{}", {"machine.p=\xff"}) == "machine.p: must be an integer (got \"\xef\xbf\xbd\")");
   CHECK(error_of("{}", {"sweep=\xff"}) == "sweep: must be an object of key.path: [values] (got \"\xef\xbf\xbd\")");
+}
+
+TEST_CASE("scenario, robustness: JSON nested deeper than 64 levels is refused, not a stack overflow", "[scenario][fuzz]") {
+  const auto nested = [](std::size_t n) { return std::string(n, '[') + std::string(n, ']'); };
+  CHECK(error_of("{\"volume\": " + nested(63) + "}").rfind("volume: must be an object (got [[", 0) == 0);
+  CHECK(error_of("{\"volume\": " + nested(64) + "}") == "nested deeper than 64 levels");
+  CHECK(error_of("{\"volume\": " + nested(1000000) + "}") == "nested deeper than 64 levels");
+  CHECK(error_of("{}", {"name=" + nested(1000000)}) == "--set name: nested deeper than 64 levels");
+  std::string keys = "sweep";  // a key path nests objects as deep
+  for (int i = 0; i < 1000000; ++i) keys += ".a";
+  CHECK(error_of("{}", {keys + "=1"}) == "--set " + keys + ": nested deeper than 64 levels");
+  const std::string path = write("{\"sweep\": {\"name\": [" + nested(1000000) + "]}}");
+  CHECK_THROWS_WITH(scenario::sweep_points(path), path + ": nested deeper than 64 levels");
+  std::remove(path.c_str());
 }

@@ -1,5 +1,6 @@
 #include "scenario/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <initializer_list>
@@ -13,6 +14,16 @@ namespace div2a::scenario {
 using nlohmann::json;
 
 namespace {
+
+// nlohmann parses iteratively but dumps and copies recursively: a file of a million '[' overflowed
+// the stack. Scenario files are three levels deep.
+constexpr int kMaxDepth = 64;
+json::parser_callback_t depth_limit(const std::string& where) {
+  return [where](int depth, json::parse_event_t, json&) {
+    if (depth >= kMaxDepth) throw ScenarioError(where + ": nested deeper than " + std::to_string(kMaxDepth) + " levels");
+    return true;
+  };
+}
 
 class Reader {
  public:
@@ -98,9 +109,11 @@ void apply_override(const Reader& r, json& root, const std::string& item) {
   const std::size_t eq = item.find('=');
   if (eq == std::string::npos || eq == 0) r.fail("--set " + item, "must be key.path=value");
   const std::string path = item.substr(0, eq), text = item.substr(eq + 1);
+  if (std::count(path.begin(), path.end(), '.') >= kMaxDepth)  // the key path nests objects too
+    r.fail("--set " + path, "nested deeper than " + std::to_string(kMaxDepth) + " levels");
   json value;
   try {
-    value = json::parse(text);
+    value = json::parse(text, depth_limit(r.file() + ": --set " + path));
   } catch (const json::exception&) {
     value = text;  // a bare word is a string
   }
@@ -129,7 +142,7 @@ Scenario load(const std::string& path, const std::vector<std::string>& overrides
   if (!in) throw ScenarioError(path + ": cannot open");
   json root;
   try {
-    root = json::parse(in, nullptr, true, true);  // comments allowed
+    root = json::parse(in, depth_limit(path), true, true);  // comments allowed
   } catch (const json::parse_error& e) {
     throw ScenarioError(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
   }
@@ -235,7 +248,7 @@ std::vector<std::vector<std::string>> sweep_points(const std::string& path) {
   if (!in) throw ScenarioError(path + ": cannot open");
   json root;
   try {
-    root = json::parse(in, nullptr, true, true);
+    root = json::parse(in, depth_limit(path), true, true);
   } catch (const json::parse_error& e) {
     throw ScenarioError(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
   }
