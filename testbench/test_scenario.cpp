@@ -118,3 +118,23 @@ TEST_CASE("scenario, robustness: JSON nested deeper than 64 levels is refused, n
   CHECK_THROWS_WITH(scenario::sweep_points(path), path + ": nested deeper than 64 levels");
   std::remove(path.c_str());
 }
+
+TEST_CASE("scenario, robustness: a sweep of more than 100000 points is refused before it is built", "[scenario][fuzz]") {
+  const auto sweep = [](int lists, int values) {
+    std::string s = "{\"sweep\": {";
+    for (int i = 0; i < lists; ++i) {
+      s += (i ? ", \"k" : "\"k") + std::to_string(i) + "\": [";
+      for (int v = 0; v < values; ++v) s += (v ? ", " : "") + std::to_string(v);
+      s += "]";
+    }
+    return s + "}}";
+  };
+  const std::string rule = "sweep: the product of the lists' lengths is more than 100000 points";
+  CHECK(error_of(sweep(40, 2)) == rule);  // 2^40 points from 500 bytes
+  CHECK(error_of(sweep(5, 10)).empty());   // 10^5 points: the most there may be
+  const std::string big = write(sweep(40, 2)), most = write(sweep(5, 10));
+  CHECK_THROWS_WITH(scenario::sweep_points(big), big + ": " + rule);
+  CHECK(scenario::sweep_points(most).size() == 100000);
+  std::remove(big.c_str());
+  std::remove(most.c_str());
+}

@@ -25,6 +25,14 @@ json::parser_callback_t depth_limit(const std::string& where) {
   };
 }
 
+// div2a sweep builds every point before running one: 40 lists of two values (a 500-byte file) were
+// 2^40 points and an out-of-memory crash.
+constexpr std::size_t kMaxSweepPoints = 100000;
+const std::string& too_many_points() {
+  static const std::string rule = "the product of the lists' lengths is more than " + std::to_string(kMaxSweepPoints) + " points";
+  return rule;
+}
+
 class Reader {
  public:
   explicit Reader(std::string file) : file_(std::move(file)) {}
@@ -153,8 +161,12 @@ Scenario load(const std::string& path, const std::vector<std::string>& overrides
   if (root.contains("sweep")) {  // checked here, run by div2a sweep (sweep_points)
     const json& sw = root.at("sweep");
     if (!sw.is_object() || sw.empty()) r.fail("sweep", "must be an object of key.path: [values]", &sw);
-    for (auto it = sw.begin(); it != sw.end(); ++it)
+    std::size_t points = 1;
+    for (auto it = sw.begin(); it != sw.end(); ++it) {
       if (!it.value().is_array() || it.value().empty()) r.fail("sweep." + it.key(), "must be a non-empty list of values", &it.value());
+      points *= it.value().size();
+      if (points > kMaxSweepPoints) r.fail("sweep", too_many_points());
+    }
   }
 
   Scenario sc;
@@ -258,6 +270,7 @@ std::vector<std::vector<std::string>> sweep_points(const std::string& path) {
   for (auto it = root.at("sweep").begin(); it != root.at("sweep").end(); ++it) {
     if (!it.value().is_array() || it.value().empty())
       throw ScenarioError(path + ": sweep." + it.key() + ": must be a non-empty list of values");
+    if (points.size() * it.value().size() > kMaxSweepPoints) throw ScenarioError(path + ": sweep: " + too_many_points());
     std::vector<std::vector<std::string>> next;
     for (const auto& p : points)
       for (const json& v : it.value()) {
