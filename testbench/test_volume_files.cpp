@@ -188,3 +188,14 @@ TEST_CASE("raw volumes: dimensions, type and byte order given", "[volume][raw]")
   CHECK_THROWS_WITH(read_raw(path, spec), path + ": empty file");
   std::remove(path.c_str());
 }
+
+// Robustness (fuzz/README.md): found while writing fuzz_nifti, which now checks the scaling;
+// input in fuzz/regressions/fuzz_nifti/.
+TEST_CASE("volume files, robustness: samples of -1e308 and 1e308 still scale into 0..4095", "[volume][fuzz]") {
+  const Samples s{3, 1, 1, {-1e308, 0.0, 1e308}};  // max - min overflows to infinity
+  const Volume v = make_volume("s.nii", s);
+  const int o = (32 - 3) / 2, c = (32 - 1) / 2;
+  CHECK(v.value_at(Voxel3{o, c, c}) == 0);
+  CHECK(v.value_at(Voxel3{o + 1, c, c}) == 2048);
+  CHECK(v.value_at(Voxel3{o + 2, c, c}) == 4095);
+}

@@ -189,12 +189,14 @@ Volume make_volume(const std::string& source, const Samples& v, const Samples* l
     }
   }
   const int ox = (edge - v.nx) / 2, oy = (edge - v.ny) / 2, oz = (edge - v.nz) / 2;  // centred
+  // Finite samples can still have an infinite range (-1e308 to 1e308): then in halves, exactly.
+  const double k = std::isfinite(hi - lo) ? 1.0 : 0.5;
   for (int z = 0; z < v.nz; ++z)
     for (int y = 0; y < v.ny; ++y)
       for (int x = 0; x < v.nx; ++x) {
         const std::size_t i = (static_cast<std::size_t>(z) * v.ny + y) * v.nx + x;
         const Voxel3 p{x + ox, y + oy, z + oz};
-        const double u = hi > lo ? (v.values[i] - lo) / (hi - lo) : 0.0;
+        const double u = hi > lo ? (v.values[i] * k - lo * k) / (hi * k - lo * k) : 0.0;
         out.value[out.index(p)] = static_cast<VoxelValue>(std::lround(u * kValueMax));
         if (labels) {
           const long l = static_cast<long>(labels->values[i]);
