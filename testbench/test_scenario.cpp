@@ -105,6 +105,14 @@ TEST_CASE("scenario, robustness: a --set value that is not UTF-8 is quoted in th
   CHECK(error_of("{}", {"sweep=\xff"}) == "sweep: must be an object of key.path: [values] (got \"\xef\xbf\xbd\")");
 }
 
+TEST_CASE("scenario, robustness: a number beyond a double is not valid JSON, not a JSON exception", "[scenario][fuzz]") {
+  CHECK(error_of("{\"link\": {\"latency_ns\": 11e308}}") == "not valid JSON (number overflow parsing '11e308')");
+  const std::string path = write("{\"sweep\": {\"link.latency_ns\": [1e400]}}");
+  CHECK_THROWS_WITH(scenario::sweep_points(path), path + ": not valid JSON (number overflow parsing '1e400')");
+  std::remove(path.c_str());
+  CHECK(error_of("{}", {"link.latency_ns=1e400"}) == "link.latency_ns: must be a number (got \"1e400\")");  // a bare word
+}
+
 TEST_CASE("scenario, robustness: JSON nested deeper than 64 levels is refused, not a stack overflow", "[scenario][fuzz]") {
   const auto nested = [](std::size_t n) { return std::string(n, '[') + std::string(n, ']'); };
   CHECK(error_of("{\"volume\": " + nested(63) + "}").rfind("volume: must be an object (got [[", 0) == 0);

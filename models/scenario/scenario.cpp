@@ -33,6 +33,18 @@ const std::string& too_many_points() {
   return rule;
 }
 
+// The file as JSON (comments allowed); whatever the parser throws is a ScenarioError.
+json parse_file(std::istream& in, const std::string& path) {
+  try {
+    return json::parse(in, depth_limit(path), true, true);
+  } catch (const json::parse_error& e) {
+    throw ScenarioError(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
+  } catch (const json::out_of_range& e) {  // a number beyond a double: 1e400
+    const std::string w = e.what();           // "[json.exception.out_of_range.406] number overflow ..."
+    throw ScenarioError(path + ": not valid JSON (" + w.substr(w.find("] ") + 2) + ")");
+  }
+}
+
 class Reader {
  public:
   explicit Reader(std::string file) : file_(std::move(file)) {}
@@ -148,12 +160,7 @@ Scenario load(const std::string& path, const std::vector<std::string>& overrides
   Reader r(path);
   std::ifstream in(path);
   if (!in) throw ScenarioError(path + ": cannot open");
-  json root;
-  try {
-    root = json::parse(in, depth_limit(path), true, true);  // comments allowed
-  } catch (const json::parse_error& e) {
-    throw ScenarioError(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
-  }
+  json root = parse_file(in, path);
   if (!root.is_object()) r.fail("(top level)", "must be an object");
   for (const std::string& o : overrides) apply_override(r, root, o);
   r.only(root, "", {"name", "purpose", "volume", "machine", "voxel_processor", "view", "render", "dsp", "link", "bus",
@@ -258,12 +265,7 @@ namespace div2a::scenario {
 std::vector<std::vector<std::string>> sweep_points(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw ScenarioError(path + ": cannot open");
-  json root;
-  try {
-    root = json::parse(in, depth_limit(path), true, true);
-  } catch (const json::parse_error& e) {
-    throw ScenarioError(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
-  }
+  const json root = parse_file(in, path);
   if (!root.is_object() || !root.contains("sweep") || !root.at("sweep").is_object())
     throw ScenarioError(path + ": sweep: the scenario has no sweep (an object of key.path: [values])");
   std::vector<std::vector<std::string>> points{{}};
