@@ -47,9 +47,11 @@ fi
 cmake -S "$root/fuzz" -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build "$build" -j 2 --target "${targets[@]}" >/dev/null
 
-# Every run gets its own copies; a crash found before is replayed first.
+# Every run gets its own copies; a crash found before is replayed first. The targets' temporary
+# input files go to build-fuzz/tmp/ (a crash leaves its file behind).
 failed=0
-mkdir -p "$build/logs"
+mkdir -p "$build/logs" "$build/tmp"
+export TMPDIR="$build/tmp"
 for t in "${targets[@]}"; do
   log="$build/logs/$t.log"
   crashes="$build/crashes/$t"
