@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The test command: installs what is missing, builds, and runs every test with CTest.
 # In CI (CI=true), or with DIV2A_SANITIZERS=1, the whole suite runs a second time built with
-# AddressSanitizer and UndefinedBehaviorSanitizer (build-asan/; about 6 minutes on 2 cores).
+# AddressSanitizer and UndefinedBehaviorSanitizer (build-asan/), and the libFuzzer targets run for
+# DIV2A_FUZZ_SECONDS each (45 in CI; scripts/fuzz.sh, fuzz/README.md).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${DIV2A_BUILD_DIR:-$root/build}
@@ -11,4 +12,6 @@ if [ "${CI:-}" = "true" ] || [ "${DIV2A_SANITIZERS:-0}" = "1" ]; then
   echo "test.sh: the suite again under AddressSanitizer and UndefinedBehaviorSanitizer" >&2
   DIV2A_BUILD_DIR="$root/build-asan" "$root/scripts/build.sh" -DDIV2A_SANITIZE=ON -DDIV2A_BUILD_BENCH=OFF
   (cd "$root/build-asan" && ctest -j "$(nproc)" --output-on-failure)
+  echo "test.sh: the libFuzzer targets (scenario parser, NIfTI and raw readers)" >&2
+  DIV2A_FUZZ_SECONDS=${DIV2A_FUZZ_SECONDS:-45} "$root/scripts/fuzz.sh"
 fi

@@ -103,3 +103,52 @@ TEST_CASE("bad scenarios: one line with the key path and the rule", "[scenario]"
   CHECK_THROWS_WITH(scenario::load("/nonexistent/s.json"), "/nonexistent/s.json: cannot open");
   CHECK_THROWS_WITH(scenario::load("/tmp"), "/tmp: cannot open: is a directory");
 }
+
+// Robustness (fuzz/README.md): the first found by fuzz_scenario, the others while writing it;
+// inputs in fuzz/regressions/fuzz_scenario/.
+TEST_CASE("scenario, robustness: a --set value that is not UTF-8 is quoted in the error, not a JSON exception", "[scenario][fuzz]") {
+  CHECK(error_of("{}", {"machine.p=\xff"}) == "machine.p: must be an integer from 1 to 128 (got \"\xef\xbf\xbd\")");
+  CHECK(error_of("{}", {"sweep=\xff"}) == "sweep: must be an object of key.path: [values] (got \"\xef\xbf\xbd\")");
+}
+
+TEST_CASE("scenario, robustness: a number beyond a double is not valid JSON, not a JSON exception", "[scenario][fuzz]") {
+  CHECK(error_of("{\"link\": {\"latency_ns\": 11e308}}") == "not valid JSON (number overflow parsing '11e308')");
+  const std::string path = write("{\"sweep\": {\"link.latency_ns\": [1e400]}}");
+  CHECK_THROWS_WITH(scenario::sweep_points(path), path + ": not valid JSON (number overflow parsing '1e400')");
+  std::remove(path.c_str());
+  CHECK(error_of("{}", {"link.latency_ns=1e400"}) == "link.latency_ns: must be a number from 0 to 1e+09 (got \"1e400\")");  // a bare word
+}
+
+TEST_CASE("scenario, robustness: JSON nested deeper than 64 levels is refused, not a stack overflow", "[scenario][fuzz]") {
+  const auto nested = [](std::size_t n) { return std::string(n, '[') + std::string(n, ']'); };
+  CHECK(error_of("{\"volume\": " + nested(63) + "}").rfind("volume: must be an object (got [[", 0) == 0);
+  CHECK(error_of("{\"volume\": " + nested(64) + "}") == "nested deeper than 64 levels");
+  CHECK(error_of("{\"volume\": " + nested(1000000) + "}") == "nested deeper than 64 levels");
+  CHECK(error_of("{}", {"name=" + nested(1000000)}) == "--set name: nested deeper than 64 levels");
+  std::string keys = "sweep";  // a key path nests objects as deep
+  for (int i = 0; i < 1000000; ++i) keys += ".a";
+  CHECK(error_of("{}", {keys + "=1"}) == "--set " + keys + ": nested deeper than 64 levels");
+  const std::string path = write("{\"sweep\": {\"name\": [" + nested(1000000) + "]}}");
+  CHECK_THROWS_WITH(scenario::sweep_points(path), path + ": nested deeper than 64 levels");
+  std::remove(path.c_str());
+}
+
+TEST_CASE("scenario, robustness: a sweep of more than 100000 points is refused before it is built", "[scenario][fuzz]") {
+  const auto sweep = [](int lists, int values) {
+    std::string s = "{\"sweep\": {";
+    for (int i = 0; i < lists; ++i) {
+      s += (i ? ", \"k" : "\"k") + std::to_string(i) + "\": [";
+      for (int v = 0; v < values; ++v) s += (v ? ", " : "") + std::to_string(v);
+      s += "]";
+    }
+    return s + "}}";
+  };
+  const std::string rule = "sweep: the product of the lists' lengths is more than 100000 points";
+  CHECK(error_of(sweep(40, 2)) == rule);  // 2^40 points from 500 bytes
+  CHECK(error_of(sweep(5, 10)).empty());   // 10^5 points: the most there may be
+  const std::string big = write(sweep(40, 2)), most = write(sweep(5, 10));
+  CHECK_THROWS_WITH(scenario::sweep_points(big), big + ": " + rule);
+  CHECK(scenario::sweep_points(most).size() == 100000);
+  std::remove(big.c_str());
+  std::remove(most.c_str());
+}

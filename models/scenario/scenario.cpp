@@ -1,5 +1,6 @@
 #include "scenario/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -15,13 +16,44 @@ using nlohmann::json;
 
 namespace {
 
+// nlohmann parses iteratively but dumps and copies recursively: a file of a million '[' overflowed
+// the stack. Scenario files are three levels deep.
+constexpr int kMaxDepth = 64;
+json::parser_callback_t depth_limit(const std::string& where) {
+  return [where](int depth, json::parse_event_t, json&) {
+    if (depth >= kMaxDepth) throw ScenarioError(where + ": nested deeper than " + std::to_string(kMaxDepth) + " levels");
+    return true;
+  };
+}
+
+// div2a sweep builds every point before running one: 40 lists of two values (a 500-byte file) were
+// 2^40 points and an out-of-memory crash.
+constexpr std::size_t kMaxSweepPoints = 100000;
+const std::string& too_many_points() {
+  static const std::string rule = "the product of the lists' lengths is more than " + std::to_string(kMaxSweepPoints) + " points";
+  return rule;
+}
+
+// The file as JSON (comments allowed); whatever the parser throws is a ScenarioError.
+json parse_file(std::istream& in, const std::string& path) {
+  try {
+    return json::parse(in, depth_limit(path), true, true);
+  } catch (const json::parse_error& e) {
+    throw ScenarioError(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
+  } catch (const json::out_of_range& e) {  // a number beyond a double: 1e400
+    const std::string w = e.what();           // "[json.exception.out_of_range.406] number overflow ..."
+    throw ScenarioError(path + ": not valid JSON (" + w.substr(w.find("] ") + 2) + ")");
+  }
+}
+
 class Reader {
  public:
   explicit Reader(std::string file) : file_(std::move(file)) {}
 
   [[noreturn]] void fail(const std::string& key, const std::string& rule, const json* got = nullptr) const {
     std::string msg = file_ + ": " + key + ": " + rule;
-    if (got) msg += " (got " + got->dump() + ")";
+    // replace: a --set value is any bytes, and dump() throws on what is not UTF-8.
+    if (got) msg += " (got " + got->dump(-1, ' ', false, json::error_handler_t::replace) + ")";
     throw ScenarioError(msg);
   }
   const json& section(const json& root, const std::string& name, std::initializer_list<const char*> keys,
@@ -107,20 +139,18 @@ json parse_file(const std::string& path) {
   if (!in) throw ScenarioError(path + ": cannot open");
   if (in.peek() == std::ifstream::traits_type::eof())
     throw ScenarioError(path + ": empty file (a scenario is a JSON object; {} takes every default)");
-  try {
-    return json::parse(in, nullptr, true, true);
-  } catch (const json::parse_error& e) {
-    throw ScenarioError(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
-  }
+  return parse_file(in, path);
 }
 
 void apply_override(const Reader& r, json& root, const std::string& item) {
   const std::size_t eq = item.find('=');
   if (eq == std::string::npos || eq == 0) r.fail("--set " + item, "must be key.path=value");
   const std::string path = item.substr(0, eq), text = item.substr(eq + 1);
+  if (std::count(path.begin(), path.end(), '.') >= kMaxDepth)  // the key path nests objects too
+    r.fail("--set " + path, "nested deeper than " + std::to_string(kMaxDepth) + " levels");
   json value;
   try {
-    value = json::parse(text);
+    value = json::parse(text, depth_limit(r.file() + ": --set " + path));
   } catch (const json::exception&) {
     value = text;  // a bare word is a string
   }
@@ -153,8 +183,12 @@ Scenario load(const std::string& path, const std::vector<std::string>& overrides
   if (root.contains("sweep")) {  // checked here, run by div2a sweep (sweep_points)
     const json& sw = root.at("sweep");
     if (!sw.is_object() || sw.empty()) r.fail("sweep", "must be an object of key.path: [values]", &sw);
-    for (auto it = sw.begin(); it != sw.end(); ++it)
+    std::size_t points = 1;
+    for (auto it = sw.begin(); it != sw.end(); ++it) {
       if (!it.value().is_array() || it.value().empty()) r.fail("sweep." + it.key(), "must be a non-empty list of values", &it.value());
+      points *= it.value().size();
+      if (points > kMaxSweepPoints) r.fail("sweep", too_many_points());
+    }
   }
 
   Scenario sc;
@@ -345,6 +379,7 @@ std::vector<std::vector<std::string>> sweep_points(const std::string& path) {
   for (auto it = root.at("sweep").begin(); it != root.at("sweep").end(); ++it) {
     if (!it.value().is_array() || it.value().empty())
       throw ScenarioError(path + ": sweep." + it.key() + ": must be a non-empty list of values");
+    if (points.size() * it.value().size() > kMaxSweepPoints) throw ScenarioError(path + ": sweep: " + too_many_points());
     std::vector<std::vector<std::string>> next;
     for (const auto& p : points)
       for (const json& v : it.value()) {
