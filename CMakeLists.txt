@@ -14,6 +14,12 @@ endif()
 option(DIV2A_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DIV2A_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(DIV2A_BUILD_BENCH "Build the benchmarks (never part of the test run)" ON)
+# For the benchmark of tracing's cost only (scripts/bench.sh): the voxel processor's cycle loop without
+# its test for a waveform; enable_tracing throws. The waveform tests need tracing.
+option(DIV2A_NO_TRACING "Compile VCD tracing out of the voxel processor's cycle loop" OFF)
+if(DIV2A_NO_TRACING AND DIV2A_BUILD_TESTS)
+  message(FATAL_ERROR "DIV2A_NO_TRACING=ON needs DIV2A_BUILD_TESTS=OFF: the waveform tests need tracing")
+endif()
 
 # Warnings are errors for project code only (third-party headers are SYSTEM includes).
 set(DIV2A_WARNINGS -Wall -Wextra -Werror)
@@ -70,6 +76,9 @@ add_library(div2a_voxel_processor
   models/timing/memory_path.cpp)
 target_link_libraries(div2a_voxel_processor PUBLIC div2a_common PkgConfig::SYSTEMC)
 target_compile_options(div2a_voxel_processor PRIVATE ${DIV2A_WARNINGS})
+if(DIV2A_NO_TRACING)
+  target_compile_definitions(div2a_voxel_processor PUBLIC DIV2A_NO_TRACING)
+endif()
 
 # The ray tracing processor's software (set-up, shading, compositing): shared by the machine and
 # the golden renderer, as software in both.

@@ -57,6 +57,10 @@ struct VoxelProcessor::TraceState {
 VoxelProcessor::~VoxelProcessor() { finish_tracing(); }
 
 void VoxelProcessor::enable_tracing(const std::string& path, std::uint64_t first, std::uint64_t last) {
+#ifdef DIV2A_NO_TRACING
+  throw std::logic_error("enable_tracing: this build has tracing compiled out (cmake -DDIV2A_NO_TRACING=ON); "
+                         "use a normal build for waveforms");
+#endif
   auto t = std::make_unique<TraceState>();
   t->vcd = std::make_unique<VcdWriter>(path, "voxel_processor");
   t->first = first;
@@ -255,7 +259,9 @@ void VoxelProcessor::step() {
   if (vi_.hold(t_)) {  // the result FIFO is full and a record waits: every stage holds (docs)
     ++hold_cycles_;
     if (lockstep_check_) check_lockstep(IssueDecision{}, IssueDecision{}, IssueDecision{});
+#ifndef DIV2A_NO_TRACING  // a build without waveforms: no test per cycle
     if (trace_) trace_cycle(true, false, vi_.stop_out(), {0, 0, 0});
+#endif
     return;
   }
   const std::uint64_t t = t_;
@@ -265,7 +271,9 @@ void VoxelProcessor::step() {
   // Back to front, so that each stage reads what the stage before it held at the clock edge.
   vi_.back_end(t);
   si_.back_end(t, outcome);
+#ifndef DIV2A_NO_TRACING
   if (trace_) traced_command_ = r3_.q();  // what R3 drives in this cycle, for the waveform
+#endif
   if (t >= kStageMemory - kStageIssue) {
     const MemoryCommand& cmd = r3_.q();
     BankData data;
@@ -297,7 +305,9 @@ void VoxelProcessor::step() {
   ag_.clock_stop_input(vi_stop);
   vi_.clock_outputs();
   ++t_;
+#ifndef DIV2A_NO_TRACING
   if (trace_) trace_cycle(false, sync_stop, vi_stop, carries);
+#endif
 }
 
 void VoxelProcessor::check_lockstep(const IssueDecision& a, const IssueDecision& v, const IssueDecision& s) {

@@ -107,7 +107,8 @@ class VoxelProcessor : public sc_core::sc_module {
   VoxelValue threshold() const { return vi_.threshold(); }
 
   // Waveforms: from now on, cycles first..last (inclusive) go to a VCD file. The file is
-  // finished by finish_tracing() or the destructor. Tracing off costs one test per cycle.
+  // finished by finish_tracing() or the destructor. Tracing off costs one test per cycle
+  // (none in a -DDIV2A_NO_TRACING build, where enable_tracing throws std::logic_error).
   void enable_tracing(const std::string& vcd_path, std::uint64_t first_cycle = 0,
                       std::uint64_t last_cycle = ~0ull);
   // Closes the file; returns the bytes written.
