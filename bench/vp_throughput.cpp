@@ -1,14 +1,21 @@
 // Benchmark (not a test): the SystemC voxel processor alone on long mixed instruction streams,
 // against the golden reference in the same process. Prints simulated voxel-processor cycles per
-// second, instructions per second and the wall-time ratio model / golden; writes
-// results/perf/vp_throughput.csv when given a path. (SystemC's library owns main() and calls sc_main.)
+// second, instructions per second and the wall-time ratio model / golden, with tracing off and on
+// (a VCD window in a long stream, and every cycle of a short one); writes
+// results/perf/vp_throughput.csv when given a path. Tracing off is the best of several runs, and
+// their spread ((slowest - fastest) / fastest) is the run-to-run noise. Wall and CPU time both: on
+// a shared machine the CPU time leaves out the time others had the core. In a build with
+// -DDIV2A_NO_TRACING the tracing rows are left out (scripts/bench.sh compares the two builds).
+// (SystemC's library owns main() and calls sc_main.)
+//
+// bench_vp_throughput [CSV] [--reps N] [--off-only]   (--off-only: no tracing rows)
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
 
+#include "bench/bench_util.hpp"
 #include "golden/voxel_processor_golden.hpp"
 #include "testbench/vp_harness.hpp"
 #include "volume/generators.hpp"
@@ -16,17 +23,28 @@
 using namespace div2a;
 
 namespace {
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+#ifdef DIV2A_NO_TRACING
+constexpr const char* kBuild = "no-tracing";
+#else
+constexpr const char* kBuild = "tracing";
+#endif
 }  // namespace
 
 int sc_main(int argc, char** argv) {
-  const char* csv = argc > 1 ? argv[1] : nullptr;
+  const char* csv = nullptr;
+  int reps = 5;
+  bool off_only = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--reps" && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--off-only") off_only = true;
+    else csv = argv[i];
+  }
   struct Row {
-    std::string stream;
+    std::string stream, tracing;
     std::uint64_t instructions, cycles, records;
-    double model_s, golden_s;
+    double model_s, golden_s, model_cpu, golden_cpu, spread;
+    int runs;
   };
   std::vector<Row> rows;
   struct Stream {
@@ -45,57 +63,86 @@ int sc_main(int argc, char** argv) {
     vptest::drive(model, load);
     gold.load(vol);
     const auto program = vptest::random_program(model.geometry(), 11, st.count);
-    double best_model = 1e30, best_golden = 1e30;
+    double best_model = 1e30, worst_model = 0, best_golden = 1e30, best_model_cpu = 1e30, best_golden_cpu = 1e30;
     std::uint64_t cycles = 0, records = 0;
-    for (int rep = 0; rep < 3; ++rep) {
-      auto t0 = std::chrono::steady_clock::now();
+    for (int rep = 0; rep < reps; ++rep) {
+      bench::Stopwatch sw;
       const auto got = vptest::drive(model, program);
-      best_model = std::min(best_model, seconds_since(t0));
+      const double s = sw.wall();
+      best_model = std::min(best_model, s);
+      best_model_cpu = std::min(best_model_cpu, sw.cpu());
+      worst_model = std::max(worst_model, s);
       cycles = got.cycles;
       records = got.records.size();
-      t0 = std::chrono::steady_clock::now();
+      sw.restart();
       std::vector<ResultRecord> want;
       want.reserve(records);
       for (const Instruction& in : program) gold.execute(in, want);
-      best_golden = std::min(best_golden, seconds_since(t0));
+      best_golden = std::min(best_golden, sw.wall());
+      best_golden_cpu = std::min(best_golden_cpu, sw.cpu());
       if (want.size() != records) {
         std::fprintf(stderr, "bench_vp_throughput: model and golden disagree (%zu vs %llu records)\n", want.size(),
                      static_cast<unsigned long long>(records));
         return 1;
       }
     }
-    rows.push_back({st.name, program.size(), cycles, records, best_model, best_golden});
-    if (st.clen == 128) {
-      // Tracing on over a window of 50,000 cycles in the middle of the stream.
+    rows.push_back({st.name, "off", program.size(), cycles, records, best_model, best_golden, best_model_cpu,
+                    best_golden_cpu, (worst_model - best_model) / best_model, reps});
+#ifndef DIV2A_NO_TRACING
+    if (st.clen == 128 && !off_only) {
+      // Tracing on over a window of 50,000 cycles in the middle of the stream: the cycles outside
+      // the window pay the window test, the ones inside write the waveform.
       const std::string vcd = "/tmp/div2a_bench_window.vcd";
       model.enable_tracing(vcd, model.cycle() + cycles / 2, model.cycle() + cycles / 2 + 49999);
-      auto t0 = std::chrono::steady_clock::now();
+      bench::Stopwatch sw;
       const auto got = vptest::drive(model, program);
-      const double s = seconds_since(t0);
+      const double s = sw.wall(), s_cpu = sw.cpu();
       const std::uint64_t bytes = model.finish_tracing();
       std::remove(vcd.c_str());
-      rows.push_back({std::string(st.name) + " with a VCD of 50k cycles (" + std::to_string(bytes / 1000000) + " MB)",
-                      program.size(), got.cycles, got.records.size(), s, best_golden});
+      rows.push_back({st.name, "window of 50k cycles (" + std::to_string(bytes / 1000000) + " MB)", program.size(),
+                      got.cycles, got.records.size(), s, best_golden, s_cpu, best_golden_cpu, 0, 1});
+      // Tracing on for every cycle of the first 20,000 instructions (a file in /tmp, removed).
+      const std::vector<Instruction> head(program.begin(), program.begin() + 20000);
+      std::vector<ResultRecord> want;
+      sw.restart();
+      for (const Instruction& in : head) gold.execute(in, want);
+      const double head_golden = sw.wall(), head_golden_cpu = sw.cpu();
+      model.enable_tracing(vcd);
+      sw.restart();
+      const auto all = vptest::drive(model, head);
+      const double s_all = sw.wall(), s_all_cpu = sw.cpu();
+      const std::uint64_t bytes_all = model.finish_tracing();
+      std::remove(vcd.c_str());
+      rows.push_back({std::string(st.name) + " first 20k", "every cycle (" + std::to_string(bytes_all / 1000000) + " MB)",
+                      head.size(), all.cycles, all.records.size(), s_all, head_golden, s_all_cpu, head_golden_cpu, 0, 1});
     }
+#else
+    (void)off_only;  // nothing to leave out: this build cannot trace
+#endif
   }
-  std::printf("%-48s %12s %12s %10s %10s %14s %8s\n", "stream", "instructions", "cycles", "model s", "golden s",
-              "cycles/s", "ratio");
+  std::printf("build: %s (tracing off: best of %d runs, spread = (slowest - fastest) / fastest of their wall times)\n",
+              kBuild, reps);
+  std::printf("%-24s %-28s %12s %10s %9s %9s %12s %12s %7s %7s %7s\n", "stream", "tracing", "instructions", "cycles",
+              "model s", "golden s", "cycles/s", "cycles/cpu s", "ratio", "cpu r", "spread");
   for (const Row& r : rows)
-    std::printf("%-48s %12llu %12llu %10.3f %10.3f %14.3e %8.2f\n", r.stream.c_str(),
-                static_cast<unsigned long long>(r.instructions), static_cast<unsigned long long>(r.cycles), r.model_s,
-                r.golden_s, r.cycles / r.model_s, r.model_s / r.golden_s);
+    std::printf("%-24s %-28s %12llu %10llu %9.3f %9.3f %12.3e %12.3e %7.2f %7.2f %6.1f%%\n", r.stream.c_str(),
+                r.tracing.c_str(), static_cast<unsigned long long>(r.instructions),
+                static_cast<unsigned long long>(r.cycles), r.model_s, r.golden_s, r.cycles / r.model_s,
+                r.cycles / r.model_cpu, r.model_s / r.golden_s, r.model_cpu / r.golden_cpu, 100 * r.spread);
   if (csv) {
     FILE* f = std::fopen(csv, "w");
     if (!f) {
       std::fprintf(stderr, "bench_vp_throughput: cannot write %s\n", csv);
       return 1;
     }
-    std::fprintf(f, "stream,instructions,cycles,records,model_seconds,golden_seconds,cycles_per_second,ratio\n");
+    std::fprintf(f, "stream,build,tracing,instructions,cycles,records,model_seconds,golden_seconds,cycles_per_second,ratio,"
+                    "model_cpu_seconds,golden_cpu_seconds,cycles_per_cpu_second,ratio_cpu,runs,spread\n");
     for (const Row& r : rows)
-      std::fprintf(f, "%s,%llu,%llu,%llu,%.6f,%.6f,%.6e,%.4f\n", r.stream.c_str(),
-                   static_cast<unsigned long long>(r.instructions), static_cast<unsigned long long>(r.cycles),
-                   static_cast<unsigned long long>(r.records), r.model_s, r.golden_s, r.cycles / r.model_s,
-                   r.model_s / r.golden_s);
+      std::fprintf(f, "%s,%s,%s,%llu,%llu,%llu,%.6f,%.6f,%.6e,%.4f,%.6f,%.6f,%.6e,%.4f,%d,%.4f\n", r.stream.c_str(), kBuild,
+                   r.tracing.c_str(), static_cast<unsigned long long>(r.instructions),
+                   static_cast<unsigned long long>(r.cycles), static_cast<unsigned long long>(r.records), r.model_s,
+                   r.golden_s, r.cycles / r.model_s, r.model_s / r.golden_s, r.model_cpu, r.golden_cpu,
+                   r.cycles / r.model_cpu, r.model_cpu / r.golden_cpu, r.runs, r.spread);
     std::fclose(f);
   }
   return 0;
