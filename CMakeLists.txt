@@ -125,6 +125,7 @@ if(DIV2A_BUILD_BENCH)
   target_compile_options(bench_vp_throughput PRIVATE ${DIV2A_WARNINGS})
   add_executable(bench_frame bench/frame_bench.cpp models/common/systemc_main.cpp)
   target_link_libraries(bench_frame PRIVATE div2a_golden_renderer div2a_machine div2a_volume)
+  target_include_directories(bench_frame PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(bench_frame PRIVATE ${DIV2A_WARNINGS})
 endif()
 
