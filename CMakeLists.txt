@@ -127,6 +127,11 @@ if(DIV2A_BUILD_BENCH)
   target_link_libraries(bench_frame PRIVATE div2a_golden_renderer div2a_machine div2a_volume)
   target_include_directories(bench_frame PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(bench_frame PRIVATE ${DIV2A_WARNINGS})
+  # One child process per point: SystemC elaborates once per process, and peak memory only grows.
+  add_executable(bench_scaling bench/scaling_bench.cpp models/common/systemc_main.cpp)
+  target_include_directories(bench_scaling PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(bench_scaling PRIVATE div2a_golden_renderer div2a_machine div2a_volume)
+  target_compile_options(bench_scaling PRIVATE ${DIV2A_WARNINGS})
 endif()
 
 # ---- Tests ----
