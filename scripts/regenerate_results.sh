@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates everything under results/ (see results/README.md): the standard scenarios' frames
-# and statistics, and the benchmarks' figures. About 3 minutes on 2 cores.
+# and statistics, and the benchmarks' figures. About 7 minutes on 2 cores (the benchmarks 4).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${DIV2A_BUILD_DIR:-$root/build}
