@@ -67,6 +67,10 @@ struct VoxelProcessor::TraceState {
 VoxelProcessor::~VoxelProcessor() { finish_tracing(); }
 
 void VoxelProcessor::enable_tracing(const std::string& path, std::uint64_t first, std::uint64_t last) {
+#ifdef DIV2A_NO_TRACING
+  throw std::logic_error("enable_tracing: this build has tracing compiled out (cmake -DDIV2A_NO_TRACING=ON); "
+                         "use a normal build for waveforms");
+#endif
   auto t = std::make_unique<TraceState>();
   t->vcd = std::make_unique<VcdWriter>(path, "voxel_processor");
   t->first = first;
@@ -277,7 +281,9 @@ void VoxelProcessor::step() {
     ++hold_cycles_;
     ++stats_.result_fifo_full;
     if (lockstep_check_) check_lockstep(IssueDecision{}, IssueDecision{}, IssueDecision{});
+#ifndef DIV2A_NO_TRACING  // a build without waveforms: no test per cycle
     if (trace_) trace_cycle(true, false, vi_.stop_out(), {0, 0, 0});
+#endif
     return;
   }
   const std::uint64_t t = t_;
@@ -292,7 +298,9 @@ void VoxelProcessor::step() {
     ++stats_.records;
     if (events_) trace_record(vi_.result_tail().flags);
   }
+#ifndef DIV2A_NO_TRACING
   if (trace_) traced_command_ = r3_.q();  // what R3 drives in this cycle, for the waveform
+#endif
   if (t >= kStageMemory - kStageIssue) {
     const MemoryCommand& cmd = r3_.q();
     BankData data;
@@ -338,7 +346,9 @@ void VoxelProcessor::step() {
   ag_.clock_stop_input(vi_stop);
   vi_.clock_outputs();
   ++t_;
+#ifndef DIV2A_NO_TRACING
   if (trace_) trace_cycle(false, sync_stop, vi_stop, carries);
+#endif
 }
 
 void VoxelProcessor::check_lockstep(const IssueDecision& a, const IssueDecision& v, const IssueDecision& s) {
