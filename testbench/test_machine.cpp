@@ -157,20 +157,35 @@ TEST_CASE("skipping the voxel processors' idle cycles changes neither the frame 
   mp.memory.p = 4;
   mp.render.view.width = mp.render.view.height = 24;
   mp.render.lut = render::default_lut();
-  std::vector<Image> images;
-  std::vector<double> frame_ms, dsp_ms;
-  std::vector<std::vector<std::uint64_t>> vp_busy;
-  for (bool skip : {false, true}) {
-    vptest::fresh_simcontext();
-    machine::Div2aMachine m("div2a", mp, head);
-    m.set_idle_skip(skip);
-    images.push_back(m.render_frame());
-    frame_ms.push_back(m.stats().frame_time.to_seconds() * 1e3);
-    dsp_ms.push_back(m.image_processor(0).stats().dsp_busy.to_seconds() * 1e3);
-    vp_busy.push_back(m.stats().vp_busy_cycles);
+  // The paper's FIFOs, and a one-entry result FIFO that makes the pipeline hold between reads.
+  for (int depth : {kResultFifoDepth, 1}) {
+    mp.result_fifo_depth = depth;
+    std::vector<Image> images;
+    std::vector<double> frame_ms, dsp_ms;
+    std::vector<std::vector<std::uint64_t>> vp_busy, vp_counts;
+    for (bool skip : {false, true}) {
+      vptest::fresh_simcontext();
+      machine::Div2aMachine m("div2a", mp, head);
+      m.set_idle_skip(skip);
+      images.push_back(m.render_frame());
+      frame_ms.push_back(m.stats().frame_time.to_seconds() * 1e3);
+      dsp_ms.push_back(m.image_processor(0).stats().dsp_busy.to_seconds() * 1e3);
+      vp_busy.push_back(m.stats().vp_busy_cycles);
+      std::vector<std::uint64_t> counts;  // every counter of every voxel processor
+      for (const vp::VoxelProcessorStats& v : m.stats().vp) {
+        counts.insert(counts.end(), {v.issuing, v.within_instruction, v.structural_hazard, v.result_fifo_full,
+                                     v.instruction_fifo_empty, v.records});
+        counts.insert(counts.end(), v.instruction_fifo_fill.begin(), v.instruction_fifo_fill.end());
+        counts.insert(counts.end(), v.result_fifo_fill.begin(), v.result_fifo_fill.end());
+        counts.insert(counts.end(), v.instructions.begin(), v.instructions.end());
+      }
+      vp_counts.push_back(counts);
+    }
+    INFO("result FIFO depth " << depth);
+    CHECK(images[0].rgba == images[1].rgba);
+    CHECK(frame_ms[0] == frame_ms[1]);
+    CHECK(dsp_ms[0] == dsp_ms[1]);
+    CHECK(vp_busy[0] == vp_busy[1]);
+    CHECK(vp_counts[0] == vp_counts[1]);
   }
-  CHECK(images[0].rgba == images[1].rgba);
-  CHECK(frame_ms[0] == frame_ms[1]);
-  CHECK(dsp_ms[0] == dsp_ms[1]);
-  CHECK(vp_busy[0] == vp_busy[1]);
 }

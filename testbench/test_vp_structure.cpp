@@ -105,17 +105,24 @@ TEST_CASE("pin report: each chip's signal pins from its ports", "[vp][pins]") {
 }
 
 TEST_CASE("loading by store_volume equals running every store through the stages", "[vp][load]") {
-  const Volume vol = make_random_volume(32, 5);
+  // p 2 (no row run skipped), p 8 and p 16 (most runs of a row skipped: subcube sums far from
+  // the processor's residue).
+  struct Case {
+    int clen, p, ilv, processor;
+  };
+  const Case c = GENERATE(Case{32, 2, 1, 1}, Case{64, 8, 2, 3}, Case{64, 16, 1, 13});
+  INFO("clen " << c.clen << " p " << c.p << " ilv " << c.ilv << " processor " << c.processor);
+  const Volume vol = make_random_volume(c.clen, 5);
   const auto program_after = [](const vp::VoxelProcessor& m) { return vptest::random_program(m.geometry(), 9, 3000); };
   vptest::fresh_simcontext();
-  vp::VoxelProcessor a("a", params(32, 2, 1, 1));
+  vp::VoxelProcessor a("a", params(c.clen, c.p, c.ilv, c.processor));
   a.set_lockstep_check(true);
   const auto ra = vptest::drive(a, vptest::load_program(vol));
   vptest::fresh_simcontext();
-  vp::VoxelProcessor b("b", params(32, 2, 1, 1));
+  vp::VoxelProcessor b("b", params(c.clen, c.p, c.ilv, c.processor));
   b.set_lockstep_check(true);
   const std::uint64_t cycles = b.store_volume(vol);
-  CHECK(cycles == 32u * 32u * 32u);
+  CHECK(cycles == static_cast<std::uint64_t>(c.clen) * c.clen * c.clen);
   CHECK(ra.cycles == cycles + (vp::kStageFifoWrite - vp::kStageIssue));  // the stepped load also drains
   for (int bank = 0; bank < kBankCount; ++bank)
     for (std::uint32_t addr = 0; addr < a.geometry().bank_depth; ++addr) {

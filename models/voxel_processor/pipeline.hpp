@@ -67,6 +67,11 @@ class SlotRing {
   void clear() {  // every stage empty
     for (Slot& s : slots_) s.cv = {};
   }
+  // The slots that `count` null cycles from pipeline cycle `from` on would write: empty.
+  void clear(std::uint64_t from, std::uint64_t count) {
+    if (count >= static_cast<std::uint64_t>(kSlotRing)) return clear();
+    for (std::uint64_t k = 0; k < count; ++k) (*this)[from + k].cv = {};
+  }
 
  private:
   std::array<Slot, kSlotRing> slots_{};

@@ -226,20 +226,18 @@ std::uint64_t VoxelProcessor::store_volume(const Volume& volume) {
     }
     return cycle_ - c0;
   }
-  std::uint64_t n = 0;
+  // Every voxel is presented (one store cycle each); the AG's mapping keeps what it keeps.
+  const std::uint64_t n = static_cast<std::uint64_t>(volume.clen) * volume.clen * volume.clen;
   VoxelValue rv;
   SegmentNumber rs;
   for (int z = 0; z < volume.clen; ++z)
     for (int y = 0; y < volume.clen; ++y)
-      for (int x = 0; x < volume.clen; ++x, ++n) {
-        int bank;
-        std::uint32_t address;
+      ag_.store_row(y, z, [&](int x, int bank, std::uint32_t address) {
         const Voxel3 v{x, y, z};
-        if (ag_.store_address({x, y, z}, bank, address))
-          banks_[static_cast<std::size_t>(bank)]->access(address, true, true, true,
-                                                         static_cast<VoxelValue>(volume.value_at(v) & kValueMax),
-                                                         volume.segment_at(v), rv, rs);
-      }
+        banks_[static_cast<std::size_t>(bank)]->access(address, true, true, true,
+                                                       static_cast<VoxelValue>(volume.value_at(v) & kValueMax),
+                                                       volume.segment_at(v), rv, rs);
+      });
   // n instructions entered stage 1 back to back; their later stages do nothing for a store.
   ag_.controller().skip_issues(static_cast<std::uint32_t>(n));
   vi_.controller().skip_issues(static_cast<std::uint32_t>(n));
@@ -394,7 +392,7 @@ void VoxelProcessor::catch_up(const sc_core::sc_time& now) {
       cycle_origin_ + static_cast<std::int64_t>(std::floor(now.to_seconds() * 1e9 / period + 1e-9));
   while (static_cast<std::int64_t>(cycle_) < target) {
     const std::uint64_t gap = static_cast<std::uint64_t>(target) - cycle_;
-    if (idle_skip_ && gap > kSlotRing && !trace_ && !upset_ && idle()) {
+    if (idle_skip_ && gap >= kStopSignalRegisters && !trace_ && !upset_ && idle()) {
       skip_idle_cycles(gap);
       break;
     }
@@ -403,11 +401,13 @@ void VoxelProcessor::catch_up(const sc_core::sc_time& now) {
 }
 
 void VoxelProcessor::skip_idle_cycles(std::uint64_t n) {
-  // Nothing waits and nothing is in flight: n cycles would only shift empty stage registers.
-  // After more than a ring's worth of them every slot is empty, which is what clearing gives.
-  ag_.clear_slots();
-  vi_.clear_slots();
-  si_.clear_slots();
+  // Nothing waits and nothing is in flight: n cycles would only write empty vectors into the
+  // slots of cycles t_ .. t_+n-1 (all of them after a ring's worth) and shift empty registers;
+  // the stages never look at older slots again (the last access is past stage 38), and the stop
+  // signal's two registers are empty after two null cycles.
+  ag_.clear_slots(t_, n);
+  vi_.clear_slots(t_, n);
+  si_.clear_slots(t_, n);
   r3_.d() = MemoryCommand{};
   r3_.clock();
   r3_.d() = MemoryCommand{};

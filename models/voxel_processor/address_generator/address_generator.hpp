@@ -55,8 +55,27 @@ class AddressGenerator : public sc_core::sc_module {
   // Stages 2-3 of a store, on their own: the bank and address a store of voxel v writes, or
   // false for a no-op (not kept here, or outside the cube). The same mapping as the pipeline's.
   bool store_address(const std::array<std::int32_t, 3>& v, int& bank, std::uint32_t& address) const;
-  void clear_slots() {
-    slots_.clear();
+  // The same decision for every voxel of the row (y, z) of the volume, in x order: store(x, bank,
+  // address) for each voxel this processor keeps. A run of x inside one subcube whose subcube
+  // sum is more than 3 away from this processor's residue holds nothing stored here (no own or
+  // shell region can match), so the row skips it whole.
+  template <typename Store>
+  void store_row(std::int32_t y, std::int32_t z, Store&& store) const {
+    const AxisClass &cy = classify(y), &cz = classify(z);
+    for (std::int32_t tx = 0; tx < geometry_.subcubes_per_axis; ++tx) {
+      const int residue = (tx + cy.t + cz.t - processor_) & (geometry_.p - 1);
+      if (!sum_mask_of_residue_[static_cast<std::size_t>(residue)]) continue;
+      for (std::int32_t x = tx * geometry_.sclen; x < (tx + 1) * geometry_.sclen; ++x) {
+        const AxisClass& cx = classify(x);
+        const int r = region_of(cx, cy, cz);
+        if (r < 0) continue;
+        store(x, (z & 1) << 2 | (y & 1) << 1 | (x & 1), address_of(cx, cy, cz, r));
+      }
+    }
+  }
+  // Null cycles from pipeline cycle `from` on: the slots they write are empty.
+  void clear_slots(std::uint64_t from = 0, std::uint64_t count = ~0ull) {
+    slots_.clear(from, count);
     segment_ended_ = gradient_error_acc_ = stop_in_ = false;
   }
 

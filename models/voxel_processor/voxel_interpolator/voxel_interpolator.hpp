@@ -75,8 +75,8 @@ class VoxelInterpolator : public sc_core::sc_module {
   const ViRecord& result_head() const { return results_.front(); }
   void flush_result() { results_.pop(); }
 
-  void clear_slots() {
-    slots_.clear();
+  void clear_slots(std::uint64_t from = 0, std::uint64_t count = ~0ull) {  // null cycles from `from` on
+    slots_.clear(from, count);
   }
   Controller& controller() { return controller_; }
   const Controller& controller() const { return controller_; }
