@@ -60,6 +60,20 @@ TEST_CASE("without faults the checks find nothing", "[faults]") {
   }
 }
 
+TEST_CASE("a healthy frame never trips the watchdog, even with a period of 20 us", "[faults][watchdog]") {
+  // Ray initiation on one processor takes milliseconds of DSP work without a record or message;
+  // the LUT loading takes 50 us of port writes. The DSP's work is progress; its polls are not.
+  for (int p : {1, 4}) {
+    machine::MachineParams mp = small(p, p == 1 ? 1 : 2);
+    mp.render.view.width = mp.render.view.height = 32;
+    mp.checks.watchdog_us = 20;
+    INFO("p " << p);
+    const auto d = diagnoses_of(mp);
+    INFO(all(d));
+    CHECK(d.empty());
+  }
+}
+
 TEST_CASE("an SRAM bit flip changes the frame and the memory check names the bank, address and voxel", "[faults]") {
   machine::MachineParams mp = small();
   const Volume vol = make_head_phantom(64);

@@ -123,11 +123,13 @@ std::uint64_t Div2aMachine::progress_count() const {
   for (const auto& ip : ips_) {
     const ImageProcessorStats& s = ip->stats();
     n += s.records + s.segments + s.messages_sent + s.messages_forwarded + s.messages_received + s.rays_started;
+    n += (s.dsp_busy - s.dsp_polling).value();  // the DSPs' work (polling an empty FIFO is not progress)
   }
   return n;
 }
 
-// The progress watchdog: while rays are out, something must happen within every period; if
+// The progress watchdog: while rays are out, something must happen within every period (a DSP
+// works, a record is read, a message moves, a final value arrives); if
 // nothing does, the machine is stuck (a fault, or a deadlock of bounded buffers): say what waits
 // on what, and stop, instead of hanging.
 void Div2aMachine::watchdog() {

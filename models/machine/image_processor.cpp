@@ -210,6 +210,10 @@ void RayTracingProcessor::run() {
   const render::ViewParams& v = params_.render.view;
   const int clen = params_.memory.clen, sclen = machine_.geometry().sclen;
   const double initiation_start = local_ns();
+  // The DSP keeps in step with the rest of the machine while it sets its rays up (the quantum
+  // keeper's syncs), so that its clock never runs a whole initiation ahead of the others; its own
+  // rays still come first, before any message that arrived meanwhile (the software's order).
+  std::deque<RayMessage> own;
   for (int y = 0; y < v.height; ++y)
     for (int x = 0; x < v.width; ++x) {
       const render::Ray ray = render::setup_ray(v, clen, x, y);
@@ -227,8 +231,11 @@ void RayTracingProcessor::run() {
       m.destination = index_;
       ++stats_.rays_started;
       machine_.ray_started(m.pixel);
-      inbox_.push_back(m);
+      own.push_back(m);
+      if (qk_.need_sync()) qk_.sync();
     }
+  inbox_.insert(inbox_.begin(), own.begin(), own.end());
+  stats_.inbox_peak = std::max<std::uint64_t>(stats_.inbox_peak, inbox_.size());
   if (TraceRecorder* events = machine_.event_trace())
     events->complete(index_, TraceRecorder::kDsp, "ray initiation", initiation_start, local_ns() - initiation_start,
                      "rays", stats_.rays_started);
