@@ -157,6 +157,8 @@ scen clocking_bad '{"voxel_processor": {"sram_access_ns": 0}}' "voxel_processor.
 bad "clocking of a bad scenario" "$dir/clocking_bad.json: voxel_processor.sram_access_ns: must be from 1 to 1000" \
   -- clocking "$dir/clocking_bad.json"
 
+printf '%s' '{"volume": {"kind": "sphere", "clen": 32}, "machine": {"p": 1}, "sweep": {"machine.q": [1, 2]}}' > "$dir/sweep_key.json"
+bad "sweep over a key that does not exist" "$dir/sweep_key.json: machine.q: unknown key; allowed here: ilv, p" -- sweep "$dir/sweep_key.json" --out "$dir"
 # A sweep whose one point is invalid: that row fails with its error, the other runs, exit 1.
 cases=$((cases + 1))
 mkdir "$dir/sweep"

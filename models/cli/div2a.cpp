@@ -456,6 +456,13 @@ int sweep_command(int argc, char** argv) {
   try {
     scenario::load(file);  // the base scenario must be valid
     points = scenario::sweep_points(file);
+    // A sweep key that names no parameter fails every point alike: say so once, before running.
+    // (A value that breaks a rule for some points only is that run's failure, in its row.)
+    try {
+      scenario::load(file, points.front());
+    } catch (const scenario::ScenarioError& e) {
+      if (std::string(e.what()).find(": unknown key") != std::string::npos) throw;
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "div2a: %s\n", e.what());
     return 2;
