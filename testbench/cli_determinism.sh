@@ -16,9 +16,18 @@ run --out "$dir/c" || { echo "FAIL: run c"; fail=1; }
 for f in frame.exr frame.png stats.json trace.json vp0.vcd vp1.vcd vp2.vcd vp3.vcd; do
   if cmp -s "$dir/a/$f" "$dir/b/$f"; then echo "ok: $f byte-identical on two runs"; else echo "FAIL: $f differs between two runs"; fail=1; fi
 done
+# A waveform window later in the frame: idle cycles before it are skipped, the file closes after it.
+run --out "$dir/d" --set trace.vcd=true --set 'trace.processors=[2]' --set trace.vcd_from_cycle=40000 \
+  --set trace.vcd_cycles=500 || { echo "FAIL: run d"; fail=1; }
 for f in frame.exr frame.png stats.json; do
   if cmp -s "$dir/a/$f" "$dir/c/$f"; then echo "ok: $f the same with tracing on and off"; else echo "FAIL: $f differs with tracing on and off"; fail=1; fi
+  if cmp -s "$dir/d/$f" "$dir/c/$f"; then echo "ok: $f the same with a late waveform window"; else echo "FAIL: $f differs with a late waveform window"; fail=1; fi
 done
+if [ -s "$dir/d/vp2.vcd" ] && grep -q "^#$((40000 * 25000))" "$dir/d/vp2.vcd" && ! grep -q "^#$((40500 * 25000))\b" "$dir/d/vp2.vcd"; then
+  echo "ok: vp2.vcd holds the window's cycles 40000..40499 (from the frame's start) and no later one"
+else
+  echo "FAIL: vp2.vcd does not hold exactly its window"; fail=1
+fi
 
 # A fault through the scenario: diagnosis on stderr, exit 1, results still written for a look.
 "$bin" run "$sc" --no-progress --out "$dir/f" --set 'faults.sram_bit_flip={"processor":2,"voxel":[48,41,38],"bit":11}' \

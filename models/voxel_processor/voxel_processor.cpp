@@ -113,10 +113,13 @@ void VoxelProcessor::enable_tracing(const std::string& path, std::uint64_t first
 }
 
 std::uint64_t VoxelProcessor::finish_tracing() {
-  if (!trace_) return 0;
-  trace_->vcd->close();
-  const std::uint64_t bytes = trace_->vcd->bytes_written();
-  trace_.reset();
+  if (trace_) {
+    trace_->vcd->close();
+    traced_bytes_ = trace_->vcd->bytes_written();
+    trace_.reset();
+  }
+  const std::uint64_t bytes = traced_bytes_;
+  traced_bytes_ = 0;
   return bytes;
 }
 
@@ -126,7 +129,10 @@ void VoxelProcessor::trace_cycle(bool hold, bool sync_stop, bool vi_stop, const 
   if (c < s.first || c > s.last) return;
   VcdWriter& w = *s.vcd;
   const std::uint64_t period_ps = static_cast<std::uint64_t>(params_.clock_period_ns * 1000.0 + 0.5);
-  w.time(c * period_ps);
+  // Simulated time, as the machine's other traces show it: cycle_origin_ is the cycle at time 0
+  // (the frame's start in the machine; 0 for a voxel processor on its own).
+  const std::uint64_t at = (c - static_cast<std::uint64_t>(cycle_origin_)) * period_ps;
+  w.time(at);
   w.set(s.clk, 1);
   w.set(s.hold, hold);
   w.set(s.sync_stop, sync_stop);
@@ -150,7 +156,7 @@ void VoxelProcessor::trace_cycle(bool hold, bool sync_stop, bool vi_stop, const 
     w.set(s.valid[static_cast<std::size_t>(k)], cv.valid());
   }
   for (int k = kStageSiMux; k <= kStageLut; ++k) w.set(s.si_cv[static_cast<std::size_t>(k)], si_.stage_cv(t, k).bits());
-  w.time(c * period_ps + period_ps / 2);
+  w.time(at + period_ps / 2);
   w.set(s.clk, 0);
 }
 
@@ -390,9 +396,15 @@ void VoxelProcessor::catch_up(const sc_core::sc_time& now) {
   const double period = params_.clock_period_ns;
   const std::int64_t target =
       cycle_origin_ + static_cast<std::int64_t>(std::floor(now.to_seconds() * 1e9 / period + 1e-9));
+  if (trace_ && cycle_ > trace_->last) {  // past the waveform's window: close it, skip idle cycles again
+    trace_->vcd->close();
+    traced_bytes_ = trace_->vcd->bytes_written();
+    trace_.reset();
+  }
   while (static_cast<std::int64_t>(cycle_) < target) {
     const std::uint64_t gap = static_cast<std::uint64_t>(target) - cycle_;
-    if (idle_skip_ && gap >= kStopSignalRegisters && !trace_ && !upset_ && idle()) {
+    // Idle cycles are skipped unless a waveform wants them (before its window they may go).
+    if (idle_skip_ && gap >= kStopSignalRegisters && (!trace_ || cycle_ + gap < trace_->first) && !upset_ && idle()) {
       skip_idle_cycles(gap);
       break;
     }
