@@ -325,9 +325,10 @@ int run_frame(const scenario::Scenario& sc, const std::string& out, bool progres
               mp.render.previewing ? "on" : "off", mp.render.early_termination ? "on" : "off");
   std::fflush(stdout);
   ProgressBar bar(progress);
-  const auto t0 = std::chrono::steady_clock::now();
-  bar.phase("golden renderer");
+  bar.phase("making the volume");
   const Volume volume = vs.kind != "nifti" ? generated_volume(vs, g.clen) : std::move(from_file);
+  bar.phase("golden renderer");
+  const auto t0 = std::chrono::steady_clock::now();  // the golden renderer's time, not the volume's
   golden::RenderStats gs;
   const Image want = golden::render(volume, mp.render, &gs);
   const auto t1 = std::chrono::steady_clock::now();
