@@ -1,75 +1,118 @@
-// Benchmark (not a test): the headline frame (256^3 head phantom, p 16, 256^2 pixels) in the
-// machine model and in the golden renderer, in the same process. Prints both wall times, their
-// ratio and the peak memory against the goal's budget (the voxel memory of all 16 processors
-// plus the volume, bench/bench_util.hpp); writes results/perf/frame.csv when given a path.
+// Benchmark (not a test): the paper's frame (256^3, p 16, 256^2 pixels, shading on) in the
+// machine model and in the golden renderer, in the same process, on the head phantom
+// (scenarios/paper_machine.json) and, when Debian's mricron-data is installed, on the real MRI
+// volume (scenarios/mri_brain.json). Prints both wall times, their ratio and the peak memory
+// against the goal's budget (the voxel memory of all 16 processors plus the volume,
+// bench/bench_util.hpp); writes results/perf/frame.csv when given a path.
 #include <algorithm>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "bench/bench_util.hpp"
 #include "golden/golden_renderer.hpp"
 #include "machine/div2a_machine.hpp"
+#include "scenario/scenario.hpp"
+#include "testbench/vp_harness.hpp"
 #include "volume/generators.hpp"
+#include "volume/volume_files.hpp"
 
 using namespace div2a;
 
-int sc_main(int argc, char** argv) {
-  const char* csv = argc > 1 ? argv[1] : nullptr;
-  machine::MachineParams mp;  // the paper's configuration
-  mp.memory.clen = 256;
-  mp.memory.p = 16;
-  mp.memory.ilv = 1;
-  mp.render.lut = render::default_lut();
-  const Volume vol = make_head_phantom(mp.memory.clen);
+namespace {
+struct Row {
+  std::string volume;
+  double golden_s, golden_cpu, load_s, load_cpu, frame_s, frame_cpu, simulated_ms, golden_peak_mb, machine_peak_mb,
+      budget_mb;
+  bool same;
+};
+
+Row run(const std::string& name, const Volume& vol, const machine::MachineParams& mp) {
   // Each phase's own peak: VmHWM is reset to the current size before each (the volume, and then
   // also the golden image, once the golden renderer has freed its copy of the volume).
   const bool split = bench::reset_peak();
   bench::Stopwatch sw;
   const Image want = golden::render(vol, mp.render);
-  const double golden_s = sw.wall(), golden_cpu = sw.cpu();
-  const double golden_peak_mb = bench::peak_mb();
+  Row r{};
+  r.volume = name;
+  r.golden_s = sw.wall();
+  r.golden_cpu = sw.cpu();
+  r.golden_peak_mb = bench::peak_mb();
   if (split) bench::reset_peak();
+  vptest::fresh_simcontext();  // a second frame needs a simulation of its own
   sw.restart();
   machine::Div2aMachine m("div2a", mp, vol);
-  const double load_s = sw.wall(), load_cpu = sw.cpu();
+  r.load_s = sw.wall();
+  r.load_cpu = sw.cpu();
   sw.restart();
   const Image got = m.render_frame();
-  const double frame_s = sw.wall(), frame_cpu = sw.cpu();
-  const double machine_peak_mb = bench::peak_mb();
-  const double peak_mb = split ? std::max(golden_peak_mb, machine_peak_mb) : machine_peak_mb;  // the process's
+  r.frame_s = sw.wall();
+  r.frame_cpu = sw.cpu();
+  r.machine_peak_mb = bench::peak_mb();
+  r.simulated_ms = m.stats().frame_time.to_seconds() * 1e3;
+  r.budget_mb = bench::memory_budget_mb(make_geometry(mp.memory));
+  r.same = got.rgba == want.rgba && m.stats().diagnoses.empty();
   const Geometry g = make_geometry(mp.memory);
-  const double budget_mb = bench::memory_budget_mb(g);
-  const bool same = got.rgba == want.rgba;
-  std::printf("headline frame: 256^3 head phantom, p 16, 256^2 pixels (%s)\n",
-              same ? "bit-identical to the golden renderer" : "DIFFERENT from the golden renderer");
+  const double ratio = (r.load_s + r.frame_s) / r.golden_s, ratio_cpu = (r.load_cpu + r.frame_cpu) / r.golden_cpu;
+  std::printf("%s: 256^3, p 16, 256^2 pixels (%s)\n", name.c_str(),
+              r.same ? "bit-identical to the golden renderer" : "DIFFERENT from the golden renderer");
   std::printf("%-34s %10s %10s\n", "part", "wall s", "cpu s");
-  std::printf("%-34s %10.3f %10.3f\n", "golden renderer (load and render)", golden_s, golden_cpu);
-  std::printf("%-34s %10.3f %10.3f\n", "machine: load 16 voxel processors", load_s, load_cpu);
-  std::printf("%-34s %10.3f %10.3f\n", "machine: frame", frame_s, frame_cpu);
-  const double ratio = (load_s + frame_s) / golden_s, ratio_cpu = (load_cpu + frame_cpu) / golden_cpu;
+  std::printf("%-34s %10.3f %10.3f\n", "golden renderer", r.golden_s, r.golden_cpu);
+  std::printf("%-34s %10.3f %10.3f\n", "machine: load 16 voxel processors", r.load_s, r.load_cpu);
+  std::printf("%-34s %10.3f %10.3f\n", "machine: frame", r.frame_s, r.frame_cpu);
   std::printf("ratio machine / golden: %.2f wall (frame only %.2f), %.2f cpu (frame only %.2f); simulated frame %.3f ms\n",
-              ratio, frame_s / golden_s, ratio_cpu, frame_cpu / golden_cpu, m.stats().frame_time.to_seconds() * 1e3);
+              ratio, r.frame_s / r.golden_s, ratio_cpu, r.frame_cpu / r.golden_cpu, r.simulated_ms);
   std::printf("goals: within 5 x the golden (first mark) %s, within 2 x %s (by wall time)\n", ratio <= 5 ? "met" : "NOT met",
               ratio <= 2 ? "met" : "not met");
   std::printf("memory: budget %.0f MB (16 x 8 banks x %u words x %.0f B = %.0f MB, volume %.0f MB); peak (VmHWM) of the "
-              "machine %.0f MB = %.2f x the budget (goal at most 2); golden renderer's peak %.0f MB%s\n",
-              budget_mb, g.bank_depth, bench::kBytesPerWord, bench::bank_memory_mb(g), bench::volume_mb(g.clen),
-              machine_peak_mb, machine_peak_mb / budget_mb, golden_peak_mb,
+              "machine %.0f MB = %.2f x the budget (goal at most 2); golden renderer's peak %.0f MB%s\n\n",
+              r.budget_mb, g.bank_depth, bench::kBytesPerWord, bench::bank_memory_mb(g), bench::volume_mb(g.clen),
+              r.machine_peak_mb, r.machine_peak_mb / r.budget_mb, r.golden_peak_mb,
               split ? "" : " (VmHWM not resettable here: the machine's figure is the process's)");
+  return r;
+}
+}  // namespace
+
+int sc_main(int argc, char** argv) {
+  const char* csv = argc > 1 ? argv[1] : nullptr;
+  const std::string scenarios = DIV2A_SOURCE_DIR "/scenarios/";
+  std::vector<Row> rows;
+  {
+    const scenario::Scenario sc = scenario::load(scenarios + "paper_machine.json");
+    rows.push_back(run("head phantom", make_head_phantom(sc.machine.memory.clen), sc.machine));
+  }
+  const scenario::Scenario mri = scenario::load(scenarios + "mri_brain.json");
+  if (FILE* f = std::fopen(mri.volume.file.c_str(), "rb")) {
+    std::fclose(f);
+    const Volume vol = [&] {  // the file's samples (doubles) are freed before the frames
+      const Samples v = read_nifti(mri.volume.file), l = read_nifti(mri.volume.labels);
+      return make_volume(mri.volume.file, v, &l, mri.volume.labels, mri.volume.remap_labels);
+    }();
+    machine::MachineParams mp = mri.machine;
+    mp.memory.clen = vol.clen;
+    rows.push_back(run("MRI brain (Colin27 + AAL)", vol, mp));
+  } else {
+    std::printf("MRI brain: skipped, %s is missing (scripts/mri_scenario.sh installs mricron-data)\n\n",
+                mri.volume.file.c_str());
+  }
   if (csv) {
     FILE* f = std::fopen(csv, "w");
     if (!f) {
       std::fprintf(stderr, "bench_frame: cannot write %s\n", csv);
       return 1;
     }
-    std::fprintf(f, "golden_seconds,machine_load_seconds,machine_frame_seconds,ratio,ratio_frame_only,golden_cpu_seconds,"
-                    "machine_load_cpu_seconds,machine_frame_cpu_seconds,ratio_cpu,simulated_frame_ms,peak_mb,"
+    std::fprintf(f, "volume,golden_seconds,machine_load_seconds,machine_frame_seconds,ratio,ratio_frame_only,golden_cpu_seconds,"
+                    "machine_load_cpu_seconds,machine_frame_cpu_seconds,ratio_cpu,simulated_frame_ms,"
                     "golden_peak_mb,machine_peak_mb,budget_mb,machine_peak_over_budget,bit_identical\n");
-    std::fprintf(f, "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.0f,%.0f,%.0f,%.0f,%.3f,%s\n", golden_s, load_s, frame_s,
-                 ratio, frame_s / golden_s, golden_cpu, load_cpu, frame_cpu, ratio_cpu,
-                 m.stats().frame_time.to_seconds() * 1e3, peak_mb, golden_peak_mb, machine_peak_mb, budget_mb,
-                 machine_peak_mb / budget_mb, same ? "true" : "false");
+    for (const Row& r : rows)
+      std::fprintf(f, "%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.0f,%.0f,%.0f,%.3f,%s\n", r.volume.c_str(),
+                   r.golden_s, r.load_s, r.frame_s, (r.load_s + r.frame_s) / r.golden_s, r.frame_s / r.golden_s,
+                   r.golden_cpu, r.load_cpu, r.frame_cpu, (r.load_cpu + r.frame_cpu) / r.golden_cpu, r.simulated_ms,
+                   r.golden_peak_mb, r.machine_peak_mb, r.budget_mb, r.machine_peak_mb / r.budget_mb,
+                   r.same ? "true" : "false");
     std::fclose(f);
   }
-  return same ? 0 : 1;
+  for (const Row& r : rows)
+    if (!r.same) return 1;
+  return 0;
 }
