@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "bench/bench_util.hpp"
+#include "bench/timed_frame.hpp"
 #include "golden/golden_renderer.hpp"
 #include "machine/div2a_machine.hpp"
 #include "scenario/scenario.hpp"
@@ -28,30 +29,23 @@ struct Row {
 };
 
 Row run(const std::string& name, const Volume& vol, const machine::MachineParams& mp) {
-  // Each phase's own peak: VmHWM is reset to the current size before each (the volume, and then
-  // also the golden image, once the golden renderer has freed its copy of the volume).
-  const bool split = bench::reset_peak();
-  bench::Stopwatch sw;
-  const Image want = golden::render(vol, mp.render);
+  vptest::fresh_simcontext();  // a second frame needs a simulation of its own
   Row r{};
   r.volume = name;
-  r.golden_s = sw.wall();
-  r.golden_cpu = sw.cpu();
-  r.golden_peak_mb = bench::peak_mb();
-  if (split) bench::reset_peak();
-  vptest::fresh_simcontext();  // a second frame needs a simulation of its own
-  sw.restart();
-  machine::Div2aMachine m("div2a", mp, vol);
-  r.load_s = sw.wall();
-  r.load_cpu = sw.cpu();
-  sw.restart();
-  const Image got = m.render_frame();
-  r.frame_s = sw.wall();
-  r.frame_cpu = sw.cpu();
-  r.machine_peak_mb = bench::peak_mb();
-  r.simulated_ms = m.stats().frame_time.to_seconds() * 1e3;
+  const bench::TimedFrame t = bench::time_frame(vol, mp, [&](const machine::Div2aMachine& m) {
+    r.simulated_ms = m.stats().frame_time.to_seconds() * 1e3;
+  });
+  r.golden_s = t.golden_s;
+  r.golden_cpu = t.golden_cpu;
+  r.golden_peak_mb = t.golden_peak_mb;
+  r.load_s = t.load_s;
+  r.load_cpu = t.load_cpu;
+  r.frame_s = t.frame_s;
+  r.frame_cpu = t.frame_cpu;
+  r.machine_peak_mb = t.machine_peak_mb;
   r.budget_mb = bench::memory_budget_mb(make_geometry(mp.memory));
-  r.same = got.rgba == want.rgba && m.stats().diagnoses.empty();
+  r.same = t.bit_identical;
+  const bool split = t.phases_split;
   const Geometry g = make_geometry(mp.memory);
   const double ratio = (r.load_s + r.frame_s) / r.golden_s, ratio_cpu = (r.load_cpu + r.frame_cpu) / r.golden_cpu;
   std::printf("%s: 256^3, p 16, 256^2 pixels (%s)\n", name.c_str(),

@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "bench/bench_util.hpp"
+#include "bench/timed_frame.hpp"
 #include "golden/golden_renderer.hpp"
 #include "machine/div2a_machine.hpp"
 #include "volume/generators.hpp"
@@ -77,42 +78,36 @@ Result measure(const Point& pt) {
     r.base_mb = bench::rss_mb();
     const machine::MachineParams mp = params_of(pt);
     const Volume vol = make_head_phantom(pt.clen);
-    r.phases_split = bench::reset_peak() ? 1 : 0;
-    bench::Stopwatch sw;
-    golden::RenderStats gs;
-    const Image want = golden::render(vol, mp.render, &gs);
-    r.golden_s = sw.wall();
-    r.golden_cpu = sw.cpu();
-    r.golden_peak_mb = bench::peak_mb();
-    if (r.phases_split) bench::reset_peak();
-    sw.restart();
-    machine::Div2aMachine m("div2a", mp, vol);
-    r.load_s = sw.wall();
-    r.load_cpu = sw.cpu();
-    sw.restart();
-    const Image got = m.render_frame();
-    r.frame_s = sw.wall();
-    r.frame_cpu = sw.cpu();
-    r.machine_peak_mb = bench::peak_mb();
-    r.process_peak_mb = r.phases_split ? std::max(r.golden_peak_mb, r.machine_peak_mb) : r.machine_peak_mb;
-    r.bit_identical = got.rgba == want.rgba;
-    r.rays = gs.rays;
-    r.points_previewed = gs.points_previewed;
-    r.points_shaded = gs.points_shaded;
-    const machine::FrameStats& s = m.stats();
-    r.messages = s.messages;
-    r.hops = s.hops;
-    for (std::uint64_t c : s.vp_busy_cycles) r.vp_busy_cycles += c;
-    for (int i = 0; i < pt.p; ++i) {
-      r.records += m.image_processor(i).stats().records;
-      r.segments += m.image_processor(i).stats().segments;
-      r.polls += static_cast<std::uint64_t>(m.image_processor(i).stats().dsp_polling.to_seconds() * 1e9 /
-                                            (mp.dsp.cycle_ns * mp.dsp.port_access_cycles) + 0.5);
-    }
-    r.frame_ms = s.frame_time.to_seconds() * 1e3;
-    r.vp_cycles = static_cast<std::uint64_t>(s.frame_time.to_seconds() * 1e9 / mp.vp_clock_period_ns) *
-                  static_cast<std::uint64_t>(pt.p);
-    r.stores = s.load_cycles * static_cast<std::uint64_t>(pt.p);
+    const bench::TimedFrame t = bench::time_frame(vol, mp, [&](const machine::Div2aMachine& m) {
+      const machine::FrameStats& s = m.stats();
+      r.messages = s.messages;
+      r.hops = s.hops;
+      for (std::uint64_t c : s.vp_busy_cycles) r.vp_busy_cycles += c;
+      for (int i = 0; i < pt.p; ++i) {
+        r.records += m.image_processor(i).stats().records;
+        r.segments += m.image_processor(i).stats().segments;
+        r.polls += static_cast<std::uint64_t>(m.image_processor(i).stats().dsp_polling.to_seconds() * 1e9 /
+                                              (mp.dsp.cycle_ns * mp.dsp.port_access_cycles) + 0.5);
+      }
+      r.frame_ms = s.frame_time.to_seconds() * 1e3;
+      r.vp_cycles = static_cast<std::uint64_t>(s.frame_time.to_seconds() * 1e9 / mp.vp_clock_period_ns) *
+                    static_cast<std::uint64_t>(pt.p);
+      r.stores = s.load_cycles * static_cast<std::uint64_t>(pt.p);
+    });
+    r.phases_split = t.phases_split ? 1 : 0;
+    r.golden_s = t.golden_s;
+    r.golden_cpu = t.golden_cpu;
+    r.golden_peak_mb = t.golden_peak_mb;
+    r.load_s = t.load_s;
+    r.load_cpu = t.load_cpu;
+    r.frame_s = t.frame_s;
+    r.frame_cpu = t.frame_cpu;
+    r.machine_peak_mb = t.machine_peak_mb;
+    r.process_peak_mb = t.process_peak_mb();
+    r.bit_identical = t.bit_identical;
+    r.rays = t.golden.rays;
+    r.points_previewed = t.golden.points_previewed;
+    r.points_shaded = t.golden.points_shaded;
     r.ok = 1;
   } catch (const std::exception& e) {
     std::snprintf(r.error, sizeof r.error, "%s", e.what());
