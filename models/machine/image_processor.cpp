@@ -213,6 +213,7 @@ void RayTracingProcessor::run() {
   // The DSP keeps in step with the rest of the machine while it sets its rays up (the quantum
   // keeper's syncs), so that its clock never runs a whole initiation ahead of the others; its own
   // rays still come first, before any message that arrived meanwhile (the software's order).
+  {  // a block: this thread never returns, so what it keeps on its stack past here is never freed
   std::deque<RayMessage> own;
   for (int y = 0; y < v.height; ++y)
     for (int x = 0; x < v.width; ++x) {
@@ -236,6 +237,7 @@ void RayTracingProcessor::run() {
     }
   inbox_.insert(inbox_.begin(), own.begin(), own.end());
   stats_.inbox_peak = std::max<std::uint64_t>(stats_.inbox_peak, inbox_.size());
+  }
   if (TraceRecorder* events = machine_.event_trace())
     events->complete(index_, TraceRecorder::kDsp, "ray initiation", initiation_start, local_ns() - initiation_start,
                      "rays", stats_.rays_started);
