@@ -150,7 +150,7 @@ TEST_CASE("tiny link buffers hold senders back without changing the frame", "[ma
   CHECK(got.rgba == want.rgba);
 }
 
-TEST_CASE("skipping the voxel processors' idle cycles changes neither the frame nor its timing", "[machine]") {
+TEST_CASE("skipping idle cycles and charging empty polls at once change neither the frame nor its timing", "[machine]") {
   const Volume head = make_head_phantom(64);
   machine::MachineParams mp;
   mp.memory.clen = 64;
@@ -163,13 +163,16 @@ TEST_CASE("skipping the voxel processors' idle cycles changes neither the frame 
     std::vector<Image> images;
     std::vector<double> frame_ms, dsp_ms;
     std::vector<std::vector<std::uint64_t>> vp_busy, vp_counts;
-    for (bool skip : {false, true}) {
+    // 0: every cycle stepped, every poll a port access; 1: idle cycles skipped; 2: and empty polls charged at once.
+    for (int mode : {0, 1, 2}) {
       vptest::fresh_simcontext();
       machine::Div2aMachine m("div2a", mp, head);
-      m.set_idle_skip(skip);
+      m.set_idle_skip(mode >= 1);
+      m.set_fast_polls(mode == 2);
       images.push_back(m.render_frame());
       frame_ms.push_back(m.stats().frame_time.to_seconds() * 1e3);
-      dsp_ms.push_back(m.image_processor(0).stats().dsp_busy.to_seconds() * 1e3);
+      dsp_ms.push_back(m.image_processor(0).stats().dsp_busy.to_seconds() * 1e3 +
+                       1e3 * m.image_processor(0).stats().dsp_polling.to_seconds());
       vp_busy.push_back(m.stats().vp_busy_cycles);
       std::vector<std::uint64_t> counts;  // every counter of every voxel processor
       for (const vp::VoxelProcessorStats& v : m.stats().vp) {
@@ -182,10 +185,13 @@ TEST_CASE("skipping the voxel processors' idle cycles changes neither the frame 
       vp_counts.push_back(counts);
     }
     INFO("result FIFO depth " << depth);
-    CHECK(images[0].rgba == images[1].rgba);
-    CHECK(frame_ms[0] == frame_ms[1]);
-    CHECK(dsp_ms[0] == dsp_ms[1]);
-    CHECK(vp_busy[0] == vp_busy[1]);
-    CHECK(vp_counts[0] == vp_counts[1]);
+    for (int mode : {1, 2}) {
+      INFO("mode " << mode);
+      CHECK(images[0].rgba == images[static_cast<std::size_t>(mode)].rgba);
+      CHECK(frame_ms[0] == frame_ms[static_cast<std::size_t>(mode)]);
+      CHECK(dsp_ms[0] == dsp_ms[static_cast<std::size_t>(mode)]);
+      CHECK(vp_busy[0] == vp_busy[static_cast<std::size_t>(mode)]);
+      CHECK(vp_counts[0] == vp_counts[static_cast<std::size_t>(mode)]);
+    }
   }
 }

@@ -87,6 +87,10 @@ class Div2aMachine : public sc_core::sc_module {
   void set_idle_skip(bool on) {
     for (auto& ip : ips_) ip->voxel_processor.set_idle_skip(on);
   }
+  // For the equivalence test of charging a DSP's empty polls at once (on by default).
+  void set_fast_polls(bool on) {
+    for (auto& ip : ips_) ip->set_fast_polls(on);
+  }
 
   // Transaction trace of the frame (nullptr: off). Set before render_frame().
   void set_event_trace(TraceRecorder* t);

@@ -31,6 +31,7 @@ ImageProcessor::ImageProcessor(sc_core::sc_module_name name, int index, const Ma
   ray_tracing_processor_.iSocketP0.bind(voxel_processor.tSocketP0);
   ray_tracing_processor_.iSocketP1.bind(voxel_processor.tSocketP1);
   ray_tracing_processor_.on_start = [this] { voxel_processor.align_clock_to_now(); };
+  ray_tracing_processor_.enable_fast_polls(&voxel_processor, true);
 }
 
 RayTracingProcessor::RayTracingProcessor(sc_core::sc_module_name name, int index, const MachineParams& params,
@@ -91,8 +92,23 @@ ResultRecord RayTracingProcessor::wait_record(bool flags_only) {
   std::uint32_t v;
   waiting_ = Waiting::Record;
   waiting_since_ = sc_core::sc_time_stamp() + qk_.get_local_time();
-  while (!((v = access(false, regs::kResultValue, 0)) & regs::kResultValidBit))
+  while (!((v = access(false, regs::kResultValue, 0)) & regs::kResultValidBit)) {
     stats_.dsp_polling += port_access_time_;
+    if (!fast_polls_ || !voxel_processor_) continue;
+    // The polls that will still find the FIFO empty, charged without their port accesses: the
+    // DSP polls every port_access_time_, an empty read changes nothing in the voxel processor,
+    // and the pipeline, run ahead to its next record, says which poll is the first to see it.
+    // The same time, the same work and the same syncs as polling one by one (a test compares).
+    if (!voxel_processor_->run_until_result(kPollLookahead)) continue;
+    sc_core::sc_time next = sc_core::sc_time_stamp() + qk_.get_local_time();  // the next poll's time
+    const std::uint64_t record_cycle = voxel_processor_->cycle();
+    while (voxel_processor_->cycle_at(next) < record_cycle) {
+      work(params_.dsp.port_access_cycles);
+      if (qk_.need_sync()) qk_.sync();
+      stats_.dsp_polling += port_access_time_;
+      next = sc_core::sc_time_stamp() + qk_.get_local_time();
+    }
+  }
   waiting_ = Waiting::Nothing;
   ResultRecord r;
   r.value = static_cast<VoxelValue>(v & 0xFFF);

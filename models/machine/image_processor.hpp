@@ -51,6 +51,13 @@ class RayTracingProcessor : public sc_core::sc_module {
     inbox_event_.notify(sc_core::SC_ZERO_TIME);
   }
   std::function<void()> on_start;  // called at the thread's start (the voxel processor's clock alignment)
+  // The voxel processor behind P0/P1, used only to charge polls of an empty result FIFO without
+  // their port accesses (a simulation shortcut with the same timing; off: every poll a TLM read).
+  void enable_fast_polls(vp::VoxelProcessor* vp, bool on) {
+    voxel_processor_ = vp;
+    fast_polls_ = on;
+  }
+  static constexpr std::uint64_t kPollLookahead = 1u << 16;  // cycles; a record comes far sooner
   // What the DSP waits for now (for the progress watchdog's diagnosis), and since when.
   enum class Waiting { Nothing, Record, Messages };
   Waiting waiting() const { return waiting_; }
@@ -80,6 +87,8 @@ class RayTracingProcessor : public sc_core::sc_module {
   std::deque<RayMessage> inbox_;       // ray messages for this processor
   sc_core::sc_event inbox_event_;
   Waiting waiting_ = Waiting::Nothing;
+  vp::VoxelProcessor* voxel_processor_ = nullptr;
+  bool fast_polls_ = true;
   sc_core::sc_time waiting_since_ = sc_core::SC_ZERO_TIME;
 };
 
@@ -121,6 +130,7 @@ class ImageProcessor : public sc_core::sc_module {
   void arrive(const RayMessage& m, const sc_core::sc_time& delay) { io_processor_.arrive(m, delay); }
   const Stats& stats() const { return stats_; }
   const RayTracingProcessor& ray_tracing_processor() const { return ray_tracing_processor_; }
+  void set_fast_polls(bool on) { ray_tracing_processor_.enable_fast_polls(&voxel_processor, on); }
 
  private:
   Stats stats_;

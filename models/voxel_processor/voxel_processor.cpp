@@ -393,9 +393,7 @@ std::vector<VoxelProcessor::ChipPins> VoxelProcessor::pin_report() const {
 // ---- Ports P0 / P1 ----
 
 void VoxelProcessor::catch_up(const sc_core::sc_time& now) {
-  const double period = params_.clock_period_ns;
-  const std::int64_t target =
-      cycle_origin_ + static_cast<std::int64_t>(std::floor(now.to_seconds() * 1e9 / period + 1e-9));
+  const std::int64_t target = static_cast<std::int64_t>(cycle_at(now));
   if (trace_ && cycle_ > trace_->last) {  // past the waveform's window: close it, skip idle cycles again
     trace_->vcd->close();
     traced_bytes_ = trace_->vcd->bytes_written();
@@ -410,6 +408,14 @@ void VoxelProcessor::catch_up(const sc_core::sc_time& now) {
     }
     step();
   }
+}
+
+bool VoxelProcessor::run_until_result(std::uint64_t max_cycles) {
+  for (std::uint64_t n = 0; vi_.result_count() == 0; ++n) {
+    if (n == max_cycles || idle()) return false;  // idle: nothing will come without a new instruction
+    step();
+  }
+  return true;
 }
 
 void VoxelProcessor::skip_idle_cycles(std::uint64_t n) {

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -114,6 +115,16 @@ class VoxelProcessor : public sc_core::sc_module {
   void reset_statistics();
   // Runs the clock up to simulated time `now` (the end of a frame), so that the statistics cover it.
   void finish_at(const sc_core::sc_time& now) { catch_up(now); }
+
+  // ---- For a polling initiator (the DSP): reading an empty result FIFO changes nothing, so
+  // its polls need not each run the pipeline. run_until_result() advances the clock (beyond the
+  // current time if need be) until a record is in the result FIFO, at most max_cycles, and
+  // returns whether one is; cycle_at() is the cycle a port access at time t sees.
+  bool run_until_result(std::uint64_t max_cycles);
+  std::uint64_t cycle_at(const sc_core::sc_time& t) const {
+    const std::int64_t c = cycle_origin_ + static_cast<std::int64_t>(std::floor(t.to_seconds() * 1e9 / params_.clock_period_ns + 1e-9));
+    return c < 0 ? 0 : static_cast<std::uint64_t>(c);
+  }
 
   // ---- Observation, checking, faults ----
   void set_issue_log(std::vector<IssueEvent>* log) { issue_log_ = log; }
