@@ -99,17 +99,20 @@ Div2aMachine::Div2aMachine(sc_core::sc_module_name name, const MachineParams& pa
     stats_.faults_injected.push_back("processor " + std::to_string(s.processor) + "'s result FIFO stops accepting at " +
                                      num(s.at_ns / 1e3) + " us");
   }
-  for (const auto* m : {&f.drop_message, &f.duplicate_message, static_cast<const FaultParams::Message*>(nullptr)}) {
-    if (!m || !m->on) continue;
-    if (m->link < 0 || m->link >= geometry_.p || geometry_.p < 2)
-      throw ConfigError("faults.message.link", "must be from 0 to p-1 = " + std::to_string(geometry_.p - 1) + " with p at least 2");
-    stats_.faults_injected.push_back(std::string(m == &f.drop_message ? "drop" : "duplicate") + " ray message " +
-                                     std::to_string(m->message) + " on link " + std::to_string(m->link) +
-                                     (m->direction == 0 ? " up" : " down"));
+  auto check_link = [&](int link, const std::string& key) {
+    if (link < 0 || link >= geometry_.p || geometry_.p < 2)
+      throw ConfigError(key, "must be from 0 to p-1 = " + std::to_string(geometry_.p - 1) + " with p at least 2");
+  };
+  const std::pair<const char*, const FaultParams::Message*> messages[] = {{"drop", &f.drop_message},
+                                                                          {"duplicate", &f.duplicate_message}};
+  for (const auto& [what, m] : messages) {
+    if (!m->on) continue;
+    check_link(m->link, std::string("faults.") + what + "_message.link");
+    stats_.faults_injected.push_back(std::string(what) + " ray message " + std::to_string(m->message) + " on link " +
+                                     std::to_string(m->link) + (m->direction == 0 ? " up" : " down"));
   }
   if (f.stuck_link.on) {
-    if (f.stuck_link.link < 0 || f.stuck_link.link >= geometry_.p || geometry_.p < 2)
-      throw ConfigError("faults.stuck_link.link", "must be from 0 to p-1 = " + std::to_string(geometry_.p - 1) + " with p at least 2");
+    check_link(f.stuck_link.link, "faults.stuck_link.link");
     stats_.faults_injected.push_back("link " + std::to_string(f.stuck_link.link) + (f.stuck_link.direction == 0 ? " up" : " down") +
                                      " stops at " + num(f.stuck_link.at_ns / 1e3) + " us");
   }
