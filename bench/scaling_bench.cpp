@@ -82,7 +82,7 @@ Result measure(const Point& pt) {
       const machine::FrameStats& s = m.stats();
       r.messages = s.messages;
       r.hops = s.hops;
-      for (std::uint64_t c : s.vp_busy_cycles) r.vp_busy_cycles += c;
+      for (const vp::VoxelProcessorStats& v : s.vp) r.vp_busy_cycles += v.issuing;
       for (int i = 0; i < pt.p; ++i) {
         r.records += m.image_processor(i).stats().records;
         r.segments += m.image_processor(i).stats().segments;

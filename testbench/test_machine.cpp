@@ -162,7 +162,7 @@ TEST_CASE("skipping idle cycles and charging empty polls at once change neither 
     mp.result_fifo_depth = depth;
     std::vector<Image> images;
     std::vector<double> frame_ms, dsp_ms;
-    std::vector<std::vector<std::uint64_t>> vp_busy, vp_counts;
+    std::vector<std::vector<std::uint64_t>> vp_counts;
     // 0: every cycle stepped, every poll a port access; 1: idle cycles skipped; 2: and empty polls charged at once.
     for (int mode : {0, 1, 2}) {
       vptest::fresh_simcontext();
@@ -173,7 +173,6 @@ TEST_CASE("skipping idle cycles and charging empty polls at once change neither 
       frame_ms.push_back(m.stats().frame_time.to_seconds() * 1e3);
       dsp_ms.push_back(m.image_processor(0).stats().dsp_busy.to_seconds() * 1e3 +
                        1e3 * m.image_processor(0).stats().dsp_polling.to_seconds());
-      vp_busy.push_back(m.stats().vp_busy_cycles);
       std::vector<std::uint64_t> counts;  // every counter of every voxel processor
       for (const vp::VoxelProcessorStats& v : m.stats().vp) {
         counts.insert(counts.end(), {v.issuing, v.within_instruction, v.structural_hazard, v.result_fifo_full,
@@ -190,7 +189,6 @@ TEST_CASE("skipping idle cycles and charging empty polls at once change neither 
       CHECK(images[0].rgba == images[static_cast<std::size_t>(mode)].rgba);
       CHECK(frame_ms[0] == frame_ms[static_cast<std::size_t>(mode)]);
       CHECK(dsp_ms[0] == dsp_ms[static_cast<std::size_t>(mode)]);
-      CHECK(vp_busy[0] == vp_busy[static_cast<std::size_t>(mode)]);
       CHECK(vp_counts[0] == vp_counts[static_cast<std::size_t>(mode)]);
     }
   }

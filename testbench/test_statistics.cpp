@@ -53,8 +53,6 @@ TEST_CASE("every voxel processor cycle of the frame is counted once, under one c
     CHECK(sum(v.result_fifo_fill) == frame_cycles);
     CHECK(v.instruction_fifo_fill.size() == kInstructionFifoDepth + 1);
     CHECK(v.result_fifo_fill.size() == kResultFifoDepth + 1);
-    CHECK(v.issuing == s.vp_busy_cycles[static_cast<std::size_t>(i)]);
-    CHECK(v.result_fifo_full == s.vp_hold_cycles[static_cast<std::size_t>(i)]);
     // What the DSP issued and read, counted on the other side of the ports.
     CHECK(v.instructions[static_cast<std::size_t>(Opcode::Search)] == d.searches);
     CHECK(v.instructions[static_cast<std::size_t>(Opcode::Trace1)] == d.traces);

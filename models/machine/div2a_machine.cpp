@@ -303,10 +303,7 @@ void Div2aMachine::release_link(const RayMessage& m) {
 void Div2aMachine::final_value(int from, const RayMessage& m) { bus_.request(from, m); }
 
 Image Div2aMachine::render_frame() {
-  std::vector<std::uint64_t> busy0, hold0;
   for (const auto& ip : ips_) {
-    busy0.push_back(ip->voxel_processor.issue_cycles());
-    hold0.push_back(ip->voxel_processor.hold_cycles());
     ip->voxel_processor.reset_statistics();
     frame_start_cycle_.push_back(ip->voxel_processor.cycle());
   }
@@ -317,12 +314,6 @@ Image Div2aMachine::render_frame() {
   for (auto& ip : ips_) {
     ip->voxel_processor.finish_at(central_processor_.last_write());
     stats_.vp.push_back(ip->voxel_processor.statistics());
-  }
-  stats_.vp_busy_cycles.clear();
-  stats_.vp_hold_cycles.clear();
-  for (std::size_t i = 0; i < ips_.size(); ++i) {
-    stats_.vp_busy_cycles.push_back(ips_[i]->voxel_processor.issue_cycles() - busy0[i]);
-    stats_.vp_hold_cycles.push_back(ips_[i]->voxel_processor.hold_cycles() - hold0[i]);
   }
   stats_.messages = 0;
   stats_.messages_received = 0;

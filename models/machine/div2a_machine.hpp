@@ -26,8 +26,6 @@ struct FrameStats {
   std::uint64_t load_cycles = 0;                        // store cycles of each voxel processor
   sc_core::sc_time broadcast_time = sc_core::SC_ZERO_TIME;  // the volume on the central bus
   sc_core::sc_time load_time = sc_core::SC_ZERO_TIME;       // the slower of the bus and the stores
-  std::vector<std::uint64_t> vp_busy_cycles;            // per processor: cycles stage 1 was busy in the frame
-  std::vector<std::uint64_t> vp_hold_cycles;            // per processor: cycles held by a full result FIFO
   std::vector<vp::VoxelProcessorStats> vp;              // per processor, over the frame (docs/statistics.md)
   // Segment hand-overs by the directed ring distance ddist (paper 2.4, Table 2.1) from the
   // processor that finished a segment to the owner of the next one: index ddist + p/2. ddist 0
