@@ -249,7 +249,6 @@ std::uint64_t VoxelProcessor::store_volume(const Volume& volume) {
   vi_.controller().skip_issues(static_cast<std::uint32_t>(n));
   si_.controller().skip_issues(static_cast<std::uint32_t>(n));
   skip_idle_cycles(n);  // the stages past stage 4 do nothing for a store: as empty as idle ones
-  busy_cycles_ += n;
   stats_.instruction_fifo_empty -= n;  // they were issuing cycles, not idle ones
   stats_.issuing += n;
   stats_.instructions[static_cast<std::size_t>(Opcode::StoreBoth)] += n;
@@ -282,7 +281,6 @@ void VoxelProcessor::step() {
   ++stats_.instruction_fifo_fill[static_cast<std::size_t>(ag_.fifo_count())];
   ++stats_.result_fifo_fill[static_cast<std::size_t>(vi_.result_count())];
   if (vi_.hold(t_) || (cycle_ > stuck_fifo_at_ && vi_.record_waiting(t_))) {  // the result FIFO takes no record: every stage holds (docs)
-    ++hold_cycles_;
     ++stats_.result_fifo_full;
     if (lockstep_check_) check_lockstep(IssueDecision{}, IssueDecision{}, IssueDecision{});
 #ifndef DIV2A_NO_TRACING  // a build without waveforms: no test per cycle
@@ -330,7 +328,6 @@ void VoxelProcessor::step() {
   const IssueDecision ds = si_.stage1(t, sync_stop);
   if (lockstep_check_) check_lockstep(da, dv, ds);
   if (da.cv.valid()) {
-    ++busy_cycles_;
     ++stats_.issuing;
     last_access_t_ = t;
     ever_issued_ = true;

@@ -109,8 +109,8 @@ class VoxelProcessor : public sc_core::sc_module {
   // True when nothing is waiting or in flight (results may still be in the result FIFOs).
   bool idle() const;
   std::uint64_t cycle() const { return cycle_; }
-  std::uint64_t hold_cycles() const { return hold_cycles_; }
-  std::uint64_t issue_cycles() const { return busy_cycles_; }
+  // Cycles the whole pipeline held for a full result FIFO, since the last reset_statistics().
+  std::uint64_t hold_cycles() const { return stats_.result_fifo_full; }
   const VoxelProcessorStats& statistics() const { return stats_; }
   void reset_statistics();
   // Runs the clock up to simulated time `now` (the end of a frame), so that the statistics cover it.
@@ -191,8 +191,6 @@ class VoxelProcessor : public sc_core::sc_module {
   std::uint64_t cycle_ = 0;           // voxel processor clock cycles
   std::int64_t cycle_origin_ = 0;     // cycle_ at simulated time 0 (align_clock_to_now)
   std::uint64_t t_ = 0;               // pipeline cycles (cycles without hold)
-  std::uint64_t hold_cycles_ = 0;
-  std::uint64_t busy_cycles_ = 0;     // cycles in which stage 1 held an access
   std::uint64_t last_access_t_ = 0;   // last pipeline cycle with an access in stage 1
   bool ever_issued_ = false;
   std::vector<IssueEvent>* issue_log_ = nullptr;
