@@ -23,47 +23,38 @@ using namespace div2a;
 namespace {
 struct Row {
   std::string volume;
-  double golden_s, golden_cpu, load_s, load_cpu, frame_s, frame_cpu, simulated_ms, golden_peak_mb, machine_peak_mb,
-      budget_mb;
-  bool same;
+  bench::TimedFrame t;
+  double simulated_ms = 0, budget_mb = 0;
 };
 
 Row run(const std::string& name, const Volume& vol, const machine::MachineParams& mp) {
   vptest::fresh_simcontext();  // a second frame needs a simulation of its own
-  Row r{};
-  r.volume = name;
-  const bench::TimedFrame t = bench::time_frame(vol, mp, [&](const machine::Div2aMachine& m) {
-    r.simulated_ms = m.stats().frame_time.to_seconds() * 1e3;
+  Row row;
+  row.volume = name;
+  row.t = bench::time_frame(vol, mp, [&](const machine::Div2aMachine& m) {
+    row.simulated_ms = m.stats().frame_time.to_seconds() * 1e3;
   });
-  r.golden_s = t.golden_s;
-  r.golden_cpu = t.golden_cpu;
-  r.golden_peak_mb = t.golden_peak_mb;
-  r.load_s = t.load_s;
-  r.load_cpu = t.load_cpu;
-  r.frame_s = t.frame_s;
-  r.frame_cpu = t.frame_cpu;
-  r.machine_peak_mb = t.machine_peak_mb;
-  r.budget_mb = bench::memory_budget_mb(make_geometry(mp.memory));
-  r.same = t.bit_identical;
-  const bool split = t.phases_split;
+  row.budget_mb = bench::memory_budget_mb(make_geometry(mp.memory));
+  const bench::TimedFrame& r = row.t;
+  const bool split = r.phases_split;
   const Geometry g = make_geometry(mp.memory);
   const double ratio = (r.load_s + r.frame_s) / r.golden_s, ratio_cpu = (r.load_cpu + r.frame_cpu) / r.golden_cpu;
   std::printf("%s: 256^3, p 16, 256^2 pixels (%s)\n", name.c_str(),
-              r.same ? "bit-identical to the golden renderer" : "DIFFERENT from the golden renderer");
+              r.bit_identical ? "bit-identical to the golden renderer" : "DIFFERENT from the golden renderer");
   std::printf("%-34s %10s %10s\n", "part", "wall s", "cpu s");
   std::printf("%-34s %10.3f %10.3f\n", "golden renderer", r.golden_s, r.golden_cpu);
   std::printf("%-34s %10.3f %10.3f\n", "machine: load 16 voxel processors", r.load_s, r.load_cpu);
   std::printf("%-34s %10.3f %10.3f\n", "machine: frame", r.frame_s, r.frame_cpu);
   std::printf("ratio machine / golden: %.2f wall (frame only %.2f), %.2f cpu (frame only %.2f); simulated frame %.3f ms\n",
-              ratio, r.frame_s / r.golden_s, ratio_cpu, r.frame_cpu / r.golden_cpu, r.simulated_ms);
+              ratio, r.frame_s / r.golden_s, ratio_cpu, r.frame_cpu / r.golden_cpu, row.simulated_ms);
   std::printf("goals: within 5 x the golden (first mark) %s, within 2 x %s (by wall time)\n", ratio <= 5 ? "met" : "NOT met",
               ratio <= 2 ? "met" : "not met");
   std::printf("memory: budget %.0f MB (16 x 8 banks x %u words x %.0f B = %.0f MB, volume %.0f MB); peak (VmHWM) of the "
               "machine %.0f MB = %.2f x the budget (goal at most 2); golden renderer's peak %.0f MB%s\n\n",
-              r.budget_mb, g.bank_depth, bench::kBytesPerWord, bench::bank_memory_mb(g), bench::volume_mb(g.clen),
-              r.machine_peak_mb, r.machine_peak_mb / r.budget_mb, r.golden_peak_mb,
+              row.budget_mb, g.bank_depth, bench::kBytesPerWord, bench::bank_memory_mb(g), bench::volume_mb(g.clen),
+              r.machine_peak_mb, r.machine_peak_mb / row.budget_mb, r.golden_peak_mb,
               split ? "" : " (VmHWM not resettable here: the machine's figure is the process's)");
-  return r;
+  return row;
 }
 }  // namespace
 
@@ -98,15 +89,17 @@ int sc_main(int argc, char** argv) {
     std::fprintf(f, "volume,golden_seconds,machine_load_seconds,machine_frame_seconds,ratio,ratio_frame_only,golden_cpu_seconds,"
                     "machine_load_cpu_seconds,machine_frame_cpu_seconds,ratio_cpu,simulated_frame_ms,"
                     "golden_peak_mb,machine_peak_mb,budget_mb,machine_peak_over_budget,bit_identical\n");
-    for (const Row& r : rows)
-      std::fprintf(f, "%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.0f,%.0f,%.0f,%.3f,%s\n", r.volume.c_str(),
+    for (const Row& row : rows) {
+      const bench::TimedFrame& r = row.t;
+      std::fprintf(f, "%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.0f,%.0f,%.0f,%.3f,%s\n", row.volume.c_str(),
                    r.golden_s, r.load_s, r.frame_s, (r.load_s + r.frame_s) / r.golden_s, r.frame_s / r.golden_s,
-                   r.golden_cpu, r.load_cpu, r.frame_cpu, (r.load_cpu + r.frame_cpu) / r.golden_cpu, r.simulated_ms,
-                   r.golden_peak_mb, r.machine_peak_mb, r.budget_mb, r.machine_peak_mb / r.budget_mb,
-                   r.same ? "true" : "false");
+                   r.golden_cpu, r.load_cpu, r.frame_cpu, (r.load_cpu + r.frame_cpu) / r.golden_cpu, row.simulated_ms,
+                   r.golden_peak_mb, r.machine_peak_mb, row.budget_mb, r.machine_peak_mb / row.budget_mb,
+                   r.bit_identical ? "true" : "false");
+    }
     std::fclose(f);
   }
-  for (const Row& r : rows)
-    if (!r.same) return 1;
+  for (const Row& row : rows)
+    if (!row.t.bit_identical) return 1;
   return 0;
 }
