@@ -179,10 +179,11 @@ if(DIV2A_BUILD_TESTS)
   target_compile_options(div2a_tests PRIVATE ${DIV2A_WARNINGS})
   if(DIV2A_SANITIZE)
     # The per-test SystemC contexts are left to the process's end on purpose (vp_harness.hpp).
-    catch_discover_tests(div2a_tests PROPERTIES ENVIRONMENT
+    catch_discover_tests(div2a_tests PROPERTIES TIMEOUT 600 ENVIRONMENT
                          "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/testbench/lsan.supp")
   else()
-    catch_discover_tests(div2a_tests)
+    # No unit test takes a minute here (the slowest about 25 s): one that does has gone wrong.
+    catch_discover_tests(div2a_tests PROPERTIES TIMEOUT 120)
   endif()
 
   # The command line: bad input gives one clear line and a non-zero exit.

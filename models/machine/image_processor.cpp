@@ -99,10 +99,11 @@ ResultRecord RayTracingProcessor::wait_record(bool flags_only) {
     // DSP polls every port_access_time_, an empty read changes nothing in the voxel processor,
     // and the pipeline, run ahead to its next record, says which poll is the first to see it.
     // The same time, the same work and the same syncs as polling one by one (a test compares).
-    if (!voxel_processor_->run_until_result(kPollLookahead)) continue;
+    // A lookahead that finds no record still tells: the FIFO stays empty up to the cycle it reached.
+    const bool found = voxel_processor_->run_until_result(kPollLookahead);
+    const std::uint64_t first_full = voxel_processor_->cycle() + (found ? 0 : 1);  // polls before it find nothing
     sc_core::sc_time next = sc_core::sc_time_stamp() + qk_.get_local_time();  // the next poll's time
-    const std::uint64_t record_cycle = voxel_processor_->cycle();
-    while (voxel_processor_->cycle_at(next) < record_cycle) {
+    while (voxel_processor_->cycle_at(next) < first_full) {
       work(params_.dsp.port_access_cycles);
       if (qk_.need_sync()) qk_.sync();
       stats_.dsp_polling += port_access_time_;
