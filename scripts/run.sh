@@ -8,4 +8,9 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 build=${DIV2A_BUILD_DIR:-$root/build}
 "$root/scripts/build.sh" >&2
 cd "$root"
+# Without arguments: the paper's machine from its scenario file, the same run that made the
+# committed results/paper_machine/ (byte-identical). With arguments: div2a itself.
+if [ $# -eq 0 ]; then
+  exec "$build/div2a" run scenarios/paper_machine.json --out results/paper_machine
+fi
 exec "$build/div2a" "$@"

@@ -195,6 +195,7 @@ void write_text_file(const std::string& path, const std::string& text) {
 // The command line's flags as a scenario (the same parameters a scenario file sets).
 scenario::Scenario from_options(const Options& o) {
   scenario::Scenario sc;
+  sc.name = "command line";
   sc.volume.kind = o.nifti.empty() ? o.volume : "nifti";
   sc.volume.clen = o.config.clen;
   sc.volume.file = o.nifti;
