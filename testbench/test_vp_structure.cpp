@@ -2,9 +2,12 @@
 // controller copies in lockstep (and a fault caught), the 27-bit control vector, the pins.
 #include <catch2/catch.hpp>
 
+#include <random>
+
 #include "golden/addressing.hpp"
 #include "testbench/vp_harness.hpp"
 #include "voxel_processor/control_vector.hpp"
+#include "voxel_processor/multiplexor.hpp"
 #include "volume/generators.hpp"
 
 using namespace div2a;
@@ -136,4 +139,25 @@ TEST_CASE("loading by store_volume equals running every store through the stages
   CHECK(pa.cycles == pb.cycles);
   CHECK_FALSE(a.lockstep_mismatch());
   CHECK_FALSE(b.lockstep_mismatch());
+}
+
+TEST_CASE("the multiplexor's butterfly stages route corner d from bank d xor m", "[vp][mux]") {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::array<VoxelValue, 8> values;
+    std::array<SegmentNumber, 8> segments;
+    for (int d = 0; d < 8; ++d) {
+      values[static_cast<std::size_t>(d)] = static_cast<VoxelValue>(rng() & kValueMax);
+      segments[static_cast<std::size_t>(d)] = static_cast<SegmentNumber>(rng() & 0xFF);
+    }
+    for (int m = 0; m < 8; ++m) {
+      std::array<std::int32_t, 8> octet{};
+      vp::route_octet(values, m, octet);
+      const std::array<SegmentNumber, 8> seg = vp::route_octet(segments, m);
+      for (int d = 0; d < 8; ++d) {
+        REQUIRE(octet[static_cast<std::size_t>(d)] == values[static_cast<std::size_t>(d ^ m)]);
+        REQUIRE(seg[static_cast<std::size_t>(d)] == segments[static_cast<std::size_t>(d ^ m)]);
+      }
+    }
+  }
 }

@@ -1,5 +1,7 @@
 #include "voxel_processor/segment_interpolator/segment_interpolator.hpp"
 
+#include "voxel_processor/multiplexor.hpp"
+
 namespace div2a::vp {
 
 SegmentInterpolator::SegmentInterpolator(sc_core::sc_module_name name) : sc_core::sc_module(name) {}
@@ -106,10 +108,7 @@ void SegmentInterpolator::back_end(std::uint64_t t, const Stage13Outcome& vi_out
   }
   if (t >= kStageSiMux - kStageIssue) {
     Slot& s = slot(t - (kStageSiMux - kStageIssue));
-    if (s.cv.valid()) {
-      const int mux = s.cv.mux_select();
-      for (int d = 0; d < 8; ++d) s.octet[static_cast<std::size_t>(d)] = s.bank[static_cast<std::size_t>(d ^ mux)];
-    }
+    if (s.cv.valid()) s.octet = route_octet(s.bank, s.cv.mux_select());  // corner d from bank d xor m
   }
 }
 

@@ -1,5 +1,7 @@
 #include "voxel_processor/voxel_interpolator/voxel_interpolator.hpp"
 
+#include "voxel_processor/multiplexor.hpp"
+
 namespace div2a::vp {
 
 namespace {
@@ -275,10 +277,7 @@ void VoxelInterpolator::back_end(std::uint64_t t) {
     for (std::size_t j = 0; j < 4; ++j) s->x[j] = lerp_sum(s->octet[2 * j], s->x[j]);
   if (Slot* s = at(kStageLerpX))
     for (std::size_t j = 0; j < 4; ++j) s->x[j] = (s->octet[2 * j + 1] - s->octet[2 * j]) * s->w[0];
-  if (Slot* s = at(kStageMux)) {  // corner d is in bank d xor (base parities)
-    const int mux = s->cv.mux_select();
-    for (int d = 0; d < 8; ++d) s->octet[static_cast<std::size_t>(d)] = s->bank[static_cast<std::size_t>(d ^ mux)];
-  }
+  if (Slot* s = at(kStageMux)) route_octet(s->bank, s->cv.mux_select(), s->octet);  // corner d from bank d xor m
 }
 
 }  // namespace div2a::vp
