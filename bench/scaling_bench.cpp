@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <type_traits>
 #include <exception>
 #include <algorithm>
 #include <map>
@@ -47,14 +48,13 @@ struct Point {
 struct Result {
   int ok = 0;  // 1: measured; 0: failed (error says why)
   char error[256] = {};
-  double golden_s = 0, load_s = 0, frame_s = 0, golden_cpu = 0, load_cpu = 0, frame_cpu = 0;
-  double base_mb = 0, golden_peak_mb = 0, machine_peak_mb = 0, process_peak_mb = 0;
-  int phases_split = 0;  // 1 when the peak was reset between the golden and the machine phase
-  std::uint64_t rays = 0, points_previewed = 0, points_shaded = 0, records = 0, segments = 0, messages = 0, hops = 0;
+  bench::TimedFrame t;  // wall and CPU times, peaks, bit-identity, the golden renderer's counts
+  double base_mb = 0;
+  std::uint64_t records = 0, segments = 0, messages = 0, hops = 0;
   std::uint64_t vp_busy_cycles = 0, vp_cycles = 0, stores = 0, polls = 0;
   double frame_ms = 0;
-  int bit_identical = 0;
 };
+static_assert(std::is_trivially_copyable<Result>::value, "a Result goes through the pipe as bytes");
 
 double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -78,7 +78,7 @@ Result measure(const Point& pt) {
     r.base_mb = bench::rss_mb();
     const machine::MachineParams mp = params_of(pt);
     const Volume vol = make_head_phantom(pt.clen);
-    const bench::TimedFrame t = bench::time_frame(vol, mp, [&](const machine::Div2aMachine& m) {
+    r.t = bench::time_frame(vol, mp, [&](const machine::Div2aMachine& m) {
       const machine::FrameStats& s = m.stats();
       r.messages = s.messages;
       r.hops = s.hops;
@@ -94,20 +94,6 @@ Result measure(const Point& pt) {
                     static_cast<std::uint64_t>(pt.p);
       r.stores = s.load_cycles * static_cast<std::uint64_t>(pt.p);
     });
-    r.phases_split = t.phases_split ? 1 : 0;
-    r.golden_s = t.golden_s;
-    r.golden_cpu = t.golden_cpu;
-    r.golden_peak_mb = t.golden_peak_mb;
-    r.load_s = t.load_s;
-    r.load_cpu = t.load_cpu;
-    r.frame_s = t.frame_s;
-    r.frame_cpu = t.frame_cpu;
-    r.machine_peak_mb = t.machine_peak_mb;
-    r.process_peak_mb = t.process_peak_mb();
-    r.bit_identical = t.bit_identical;
-    r.rays = t.golden.rays;
-    r.points_previewed = t.golden.points_previewed;
-    r.points_shaded = t.golden.points_shaded;
     r.ok = 1;
   } catch (const std::exception& e) {
     std::snprintf(r.error, sizeof r.error, "%s", e.what());
@@ -214,7 +200,7 @@ int sc_main(int argc, char** argv) {
       const auto t0 = std::chrono::steady_clock::now();
       const Result r = run_point(pt);
       std::fprintf(stderr, "scaling: clen %d, p %d, %d^2 px: %s in %.1f s\n", pt.clen, pt.p, pt.pixels,
-                   r.ok ? (r.bit_identical ? "bit-identical" : "DIFFERENT") : r.error, since(t0));
+                   r.ok ? (r.t.bit_identical ? "bit-identical" : "DIFFERENT") : r.error, since(t0));
       results[{ai, pt}] = r;
     }
 
@@ -240,17 +226,17 @@ int sc_main(int argc, char** argv) {
         std::printf("%5d %4d %5d | failed: %s\n", pt.clen, pt.p, pt.pixels, r.error);
         continue;
       }
-      if (!r.bit_identical) all_ok = false;
+      if (!r.t.bit_identical) all_ok = false;
       const double budget = bench::memory_budget_mb(make_geometry(params_of(pt).memory));
-      const std::uint64_t points = r.points_previewed + r.points_shaded;
+      const std::uint64_t points = r.t.golden.points_previewed + r.t.golden.points_shaded;
       std::printf("%5d %4d %5d | %7.3f %7.3f %7.3f %6.2f %6.2f | %7.0f %7.0f %5.2f | %10llu %8llu %11llu %12llu %8.2f | %8.0f "
                   "%8.0f %8.2f %8.0f %8.2f%s\n",
-                  pt.clen, pt.p, pt.pixels, r.golden_s, r.load_s, r.frame_s, (r.load_s + r.frame_s) / r.golden_s,
-                  (r.load_cpu + r.frame_cpu) / r.golden_cpu, r.machine_peak_mb, budget, r.machine_peak_mb / budget, static_cast<unsigned long long>(points),
+                  pt.clen, pt.p, pt.pixels, r.t.golden_s, r.t.load_s, r.t.frame_s, (r.t.load_s + r.t.frame_s) / r.t.golden_s,
+                  (r.t.load_cpu + r.t.frame_cpu) / r.t.golden_cpu, r.t.machine_peak_mb, budget, r.t.machine_peak_mb / budget, static_cast<unsigned long long>(points),
                   static_cast<unsigned long long>(r.messages), static_cast<unsigned long long>(r.vp_busy_cycles),
-                  static_cast<unsigned long long>(r.vp_cycles), r.frame_ms, per(r.frame_s, points, 1e9),
-                  per(r.frame_s, r.vp_busy_cycles, 1e9), per(r.frame_s, r.messages, 1e6), per(r.golden_s, points, 1e9),
-                  per(r.load_s, r.stores, 1e9), r.bit_identical ? "" : "  DIFFERENT from the golden");
+                  static_cast<unsigned long long>(r.vp_cycles), r.frame_ms, per(r.t.frame_s, points, 1e9),
+                  per(r.t.frame_s, r.vp_busy_cycles, 1e9), per(r.t.frame_s, r.messages, 1e6), per(r.t.golden_s, points, 1e9),
+                  per(r.t.load_s, r.stores, 1e9), r.t.bit_identical ? "" : "  DIFFERENT from the golden");
     }
   }
   {
@@ -258,10 +244,10 @@ int sc_main(int argc, char** argv) {
     int n = 0;
     for (const auto& [key, r] : results)
       if (!(key.second < base) && !(base < key.second) && r.ok) {
-        lo = std::min(lo, r.load_s + r.frame_s);
-        hi = std::max(hi, r.load_s + r.frame_s);
-        lo_cpu = std::min(lo_cpu, r.load_cpu + r.frame_cpu);
-        hi_cpu = std::max(hi_cpu, r.load_cpu + r.frame_cpu);
+        lo = std::min(lo, r.t.load_s + r.t.frame_s);
+        hi = std::max(hi, r.t.load_s + r.t.frame_s);
+        lo_cpu = std::min(lo_cpu, r.t.load_cpu + r.t.frame_cpu);
+        hi_cpu = std::max(hi_cpu, r.t.load_cpu + r.t.frame_cpu);
         ++n;
       }
     if (n > 1)
@@ -301,22 +287,22 @@ int sc_main(int argc, char** argv) {
           continue;
         }
         const double budget = bench::memory_budget_mb(make_geometry(params_of(pt).memory));
-        const std::uint64_t points = r.points_previewed + r.points_shaded;
+        const std::uint64_t points = r.t.golden.points_previewed + r.t.golden.points_shaded;
         std::fprintf(f,
                      "ok,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.1f,%.1f,%.1f,%.1f,%.3f,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%.4f,%.2f,"
                      "%.2f,%.3f,%.2f,%.3f,%s,%s\n",
-                     r.golden_s, r.load_s, r.frame_s, (r.load_s + r.frame_s) / r.golden_s, r.frame_s / r.golden_s,
-                     r.golden_cpu, r.load_cpu, r.frame_cpu, (r.load_cpu + r.frame_cpu) / r.golden_cpu, r.base_mb,
-                     r.golden_peak_mb, r.machine_peak_mb, budget, r.machine_peak_mb / budget,
-                     static_cast<unsigned long long>(r.rays), static_cast<unsigned long long>(r.points_previewed),
-                     static_cast<unsigned long long>(r.points_shaded), static_cast<unsigned long long>(r.records),
+                     r.t.golden_s, r.t.load_s, r.t.frame_s, (r.t.load_s + r.t.frame_s) / r.t.golden_s, r.t.frame_s / r.t.golden_s,
+                     r.t.golden_cpu, r.t.load_cpu, r.t.frame_cpu, (r.t.load_cpu + r.t.frame_cpu) / r.t.golden_cpu, r.base_mb,
+                     r.t.golden_peak_mb, r.t.machine_peak_mb, budget, r.t.machine_peak_mb / budget,
+                     static_cast<unsigned long long>(r.t.golden.rays), static_cast<unsigned long long>(r.t.golden.points_previewed),
+                     static_cast<unsigned long long>(r.t.golden.points_shaded), static_cast<unsigned long long>(r.records),
                      static_cast<unsigned long long>(r.segments), static_cast<unsigned long long>(r.messages),
                      static_cast<unsigned long long>(r.hops), static_cast<unsigned long long>(r.polls),
                      static_cast<unsigned long long>(r.vp_busy_cycles),
-                     static_cast<unsigned long long>(r.vp_cycles), r.frame_ms, per(r.frame_s, points, 1e9),
-                     per(r.frame_s, r.vp_busy_cycles, 1e9), per(r.frame_s, r.messages, 1e6), per(r.golden_s, points, 1e9),
-                     per(r.load_s, r.stores, 1e9), r.bit_identical ? "true" : "false",
-                     r.phases_split ? "" : "\"peak not reset between phases\"");
+                     static_cast<unsigned long long>(r.vp_cycles), r.frame_ms, per(r.t.frame_s, points, 1e9),
+                     per(r.t.frame_s, r.vp_busy_cycles, 1e9), per(r.t.frame_s, r.messages, 1e6), per(r.t.golden_s, points, 1e9),
+                     per(r.t.load_s, r.stores, 1e9), r.t.bit_identical ? "true" : "false",
+                     r.t.phases_split ? "" : "\"peak not reset between phases\"");
       }
     std::fclose(f);
   }
