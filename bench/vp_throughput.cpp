@@ -58,9 +58,9 @@ int sc_main(int argc, char** argv) {
     vp::VoxelProcessor model("vp", params);
     golden::GoldenVoxelProcessor gold(params.memory, st.processor);
     const Volume vol = make_smooth_volume(st.clen, 3);
-    // Loading is part of neither figure: both get the volume first.
-    const auto load = vptest::load_program(vol);
-    vptest::drive(model, load);
+    // Loading is part of neither figure: both get the volume first (the model by its bulk
+    // store path, which a test holds equal to driving the stores through the stages).
+    model.store_volume(vol);
     gold.load(vol);
     const auto program = vptest::random_program(model.geometry(), 11, st.count);
     double best_model = 1e30, worst_model = 0, best_golden = 1e30, best_model_cpu = 1e30, best_golden_cpu = 1e30;

@@ -59,11 +59,6 @@ class SlotRing {
  public:
   Slot& operator[](std::uint64_t t) { return slots_[slot_of(t)]; }
   const Slot& operator[](std::uint64_t t) const { return slots_[slot_of(t)]; }
-  // The vector the access in `stage` carries during pipeline cycle t (for waveforms).
-  auto stage_cv(std::uint64_t t, int stage) const {
-    return t + 1 >= static_cast<std::uint64_t>(stage) ? (*this)[t - static_cast<std::uint64_t>(stage - 1)].cv
-                                                      : decltype(Slot{}.cv){};
-  }
   void clear() {  // every stage empty
     for (Slot& s : slots_) s.cv = {};
   }

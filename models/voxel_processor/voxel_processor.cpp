@@ -62,6 +62,15 @@ struct VoxelProcessor::TraceState {
   std::array<int, kBankCount> r3_address{};
   std::array<int, kStageFifoWrite + 1> cv{}, valid{};  // per stage: the copy of the chip that works there
   std::array<int, kStageLut + 1> si_cv{};
+  // What the waveform needs of each access that the slots do not keep: its AG control vector
+  // after stages 1, 2 and 3, the VI's and SI's copies after their input register (before stage
+  // 13 and 14 add to them), and the command R3 drove for it; indexed like the slots.
+  struct Snapshot {
+    std::uint32_t ag[3] = {0, 0, 0};
+    std::uint32_t vi = 0, si = 0;
+    MemoryCommand r3;
+  };
+  std::array<Snapshot, kSlotRing> snap{};
 };
 
 VoxelProcessor::~VoxelProcessor() { finish_tracing(); }
@@ -109,6 +118,13 @@ void VoxelProcessor::enable_tracing(const std::string& path, std::uint64_t first
   for (int k = kStageSiMux; k <= kStageLut; ++k)
     t->si_cv[static_cast<std::size_t>(k)] = w.add("stage" + std::to_string(k) + "_cv", ControlVector::kBits);
   w.end_scope();
+  // Accesses already in flight: their vectors as the slots hold them now.
+  for (std::uint64_t u = 0; u < static_cast<std::uint64_t>(kSlotRing); ++u) {
+    TraceState::Snapshot& z = t->snap[u];
+    z.ag[0] = z.ag[1] = z.ag[2] = ag_.cv_of(u).bits();
+    z.vi = vi_.cv_of(u).bits();
+    z.si = si_.cv_of(u).bits();
+  }
   trace_ = std::move(t);
 }
 
@@ -140,7 +156,17 @@ void VoxelProcessor::trace_cycle(bool hold, bool sync_stop, bool vi_stop, const 
   w.set(s.carries, static_cast<std::uint64_t>(carries[0] | carries[1] << 1 | carries[2] << 2));
   w.set(s.instruction_fifo, static_cast<std::uint64_t>(ag_.fifo_count()));
   w.set(s.result_fifo, static_cast<std::uint64_t>(vi_.result_count()));
-  const MemoryCommand& q = traced_command_;
+  // The stage registers after the last pipeline cycle that worked: t_ - 1 (a held cycle shows
+  // the registers as they stay, the same as the cycle before it). Stage k holds the access that
+  // entered stage 1 in cycle t - (k - 1).
+  const std::uint64_t t = t_ - 1;
+  auto snapshot = [&](int stage) -> const TraceState::Snapshot* {
+    return t + 1 >= static_cast<std::uint64_t>(stage) ? &s.snap[slot_of(t - static_cast<std::uint64_t>(stage - 1))]
+                                                      : nullptr;
+  };
+  static const MemoryCommand kNone{};
+  const TraceState::Snapshot* in_r3 = snapshot(kStageMemory);
+  const MemoryCommand& q = in_r3 ? in_r3->r3 : kNone;
   w.set(s.r3_cs, q.cs);
   w.set(s.r3_we_value, q.we_value);
   w.set(s.r3_we_segment, q.we_segment);
@@ -149,13 +175,19 @@ void VoxelProcessor::trace_cycle(bool hold, bool sync_stop, bool vi_stop, const 
   w.set(s.r3_end, q.end_of_segment);
   for (int b = 0; b < kBankCount; ++b)
     w.set(s.r3_address[static_cast<std::size_t>(b)], q.cs >> b & 1 ? q.address[static_cast<std::size_t>(b)] : 0);
-  const std::uint64_t t = t_ - (hold ? 0 : 1);  // the pipeline cycle the stages worked in
   for (int k = kStageIssue; k <= kStageFifoWrite; ++k) {
-    const ControlVector cv = k <= kStageMemory ? ag_.stage_cv(t, k) : vi_.stage_cv(t, k);
-    w.set(s.cv[static_cast<std::size_t>(k)], cv.bits());
-    w.set(s.valid[static_cast<std::size_t>(k)], cv.valid());
+    const TraceState::Snapshot* z = snapshot(k);
+    std::uint32_t bits = 0;
+    if (z && k <= kStageMemory) bits = z->ag[std::min(k, kStageSelect) - 1];
+    else if (z && k < kStageThreshold) bits = z->vi;
+    else if (z) bits = vi_.cv_of(t - static_cast<std::uint64_t>(k - 1)).bits();  // stage 13 is the last to change it
+    w.set(s.cv[static_cast<std::size_t>(k)], bits);
+    w.set(s.valid[static_cast<std::size_t>(k)], ControlVector(bits).valid());
   }
-  for (int k = kStageSiMux; k <= kStageLut; ++k) w.set(s.si_cv[static_cast<std::size_t>(k)], si_.stage_cv(t, k).bits());
+  for (int k = kStageSiMux; k <= kStageLut; ++k) {
+    const TraceState::Snapshot* z = snapshot(k);
+    w.set(s.si_cv[static_cast<std::size_t>(k)], z ? z->si : 0);
+  }
   w.time(at + period_ps / 2);
   w.set(s.clk, 0);
 }
@@ -284,42 +316,27 @@ void VoxelProcessor::step() {
     ++stats_.result_fifo_full;
     if (lockstep_check_) check_lockstep(IssueDecision{}, IssueDecision{}, IssueDecision{});
 #ifndef DIV2A_NO_TRACING  // a build without waveforms: no test per cycle
-    if (trace_) trace_cycle(true, false, vi_.stop_out(), {0, 0, 0});
+    if (trace_) trace_cycle(true, false, vi_.stop_out(t_), {0, 0, 0});
 #endif
     return;
   }
+  // One pipeline cycle. Every stage's state belongs to that stage alone (the banks to stage 4,
+  // the threshold register and counter to stage 13, the lookup table to the SI's stage 7, ...),
+  // and accesses pass each stage in the order they entered stage 1. So an access can be taken
+  // through all its stages in the cycle it enters stage 1: each stage sees the accesses in the
+  // same order and the same state as in the clocked pipeline. What crosses between accesses in
+  // time is wired with its delay: the stage-38 write into the result FIFO (and the hold) reads
+  // the slot of the access issued 37 cycles before, the scheduler's stop the slots 2 and 14
+  // cycles before. (docs/scheduler.md; the tests compare every record and cycle with the paper's
+  // formulas and the golden reference.)
   const std::uint64_t t = t_;
   const bool sync_stop = ag_.sync_stop(t);
-  const bool vi_stop = vi_.stop_out();
-  const Stage13Outcome outcome = vi_.outcome_out();
-  // Back to front, so that each stage reads what the stage before it held at the clock edge.
-  const int results_before = vi_.result_count();
-  vi_.back_end(t);
-  si_.back_end(t, outcome);
-  if (vi_.result_count() != results_before) {  // stage 38 wrote a record
+  const bool vi_stop = vi_.stop_out(t);
+  if (vi_.write_result(t)) {  // stage 38
+    si_.write_result(t);
     ++stats_.records;
     if (events_) trace_record(vi_.result_tail().flags);
   }
-#ifndef DIV2A_NO_TRACING
-  if (trace_) traced_command_ = r3_.q();  // what R3 drives in this cycle, for the waveform
-#endif
-  if (t >= kStageMemory - kStageIssue) {
-    const MemoryCommand& cmd = r3_.q();
-    BankData data;
-    const VoxelValue wv = vi_.store_value(t);
-    const SegmentNumber ws = si_.store_segment(t);
-    if (cmd.cs)
-      for (int b = 0; b < kBankCount; ++b)
-        banks_[static_cast<std::size_t>(b)]->access(cmd.address[static_cast<std::size_t>(b)], (cmd.cs >> b) & 1,
-                                                    (cmd.we_value >> b) & 1, (cmd.we_segment >> b) & 1, wv, ws,
-                                                    data.value[static_cast<std::size_t>(b)],
-                                                    data.segment[static_cast<std::size_t>(b)]);
-    vi_.memory_input(t, cmd, data);
-    si_.memory_input(t, cmd, data);
-  }
-  ag_.stage3(t, r3_.d());
-  r3_.clock();
-  ag_.stage2(t);
   std::array<std::uint8_t, 3> carries{};
   const bool in_instruction = ag_.controller().state().busy;
   const bool waiting = ag_.fifo_count() > 0;
@@ -327,6 +344,40 @@ void VoxelProcessor::step() {
   const IssueDecision da = ag_.stage1(t, sync_stop, carries);
   const IssueDecision ds = si_.stage1(t, sync_stop);
   if (lockstep_check_) check_lockstep(da, dv, ds);
+#ifndef DIV2A_NO_TRACING
+  TraceState::Snapshot* snap = trace_ ? &trace_->snap[slot_of(t)] : nullptr;
+  if (snap) *snap = TraceState::Snapshot{};
+#else
+  constexpr TraceState::Snapshot* snap = nullptr;
+#endif
+  if (da.cv.valid() || dv.cv.valid() || ds.cv.valid()) {  // each chip acts on its own copy
+    if (snap) snap->ag[0] = ag_.cv_of(t).bits();
+    ag_.stage2(t);
+    if (snap) snap->ag[1] = ag_.cv_of(t).bits();
+    ag_.stage3(t, r3_.d());
+    if (snap) snap->ag[2] = ag_.cv_of(t).bits();
+    r3_.clock();
+    const MemoryCommand& cmd = r3_.q();  // stage 4: R3 drives the banks
+    if (snap) snap->r3 = cmd;
+    BankData data;
+    if (cmd.cs) {
+      const VoxelValue wv = vi_.store_value(t);
+      const SegmentNumber ws = si_.store_segment(t);
+      for (int b = 0; b < kBankCount; ++b)
+        banks_[static_cast<std::size_t>(b)]->access(cmd.address[static_cast<std::size_t>(b)], (cmd.cs >> b) & 1,
+                                                    (cmd.we_value >> b) & 1, (cmd.we_segment >> b) & 1, wv, ws,
+                                                    data.value[static_cast<std::size_t>(b)],
+                                                    data.segment[static_cast<std::size_t>(b)]);
+    }
+    vi_.memory_input(t, cmd, data);
+    si_.memory_input(t, cmd, data);
+    if (snap) {
+      snap->vi = vi_.cv_of(t).bits();
+      snap->si = si_.cv_of(t).bits();
+    }
+    const Stage13Outcome outcome = vi_.back_end(t);
+    si_.back_end(t, outcome);
+  }
   if (da.cv.valid()) {
     ++stats_.issuing;
     last_access_t_ = t;
@@ -345,7 +396,6 @@ void VoxelProcessor::step() {
     ++stats_.instruction_fifo_empty;
   }
   ag_.clock_stop_input(vi_stop);
-  vi_.clock_outputs();
   ++t_;
 #ifndef DIV2A_NO_TRACING
   if (trace_) trace_cycle(false, sync_stop, vi_stop, carries);
@@ -423,9 +473,10 @@ void VoxelProcessor::skip_idle_cycles(std::uint64_t n) {
   ag_.clear_slots(t_, n);
   vi_.clear_slots(t_, n);
   si_.clear_slots(t_, n);
-  r3_.d() = MemoryCommand{};
-  r3_.clock();
-  r3_.d() = MemoryCommand{};
+#ifndef DIV2A_NO_TRACING
+  if (trace_)
+    for (std::uint64_t k = 0; k < std::min<std::uint64_t>(n, kSlotRing); ++k) trace_->snap[slot_of(t_ + k)] = {};
+#endif
   cycle_ += n;
   t_ += n;
   stats_.instruction_fifo_empty += n;

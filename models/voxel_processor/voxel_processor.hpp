@@ -222,7 +222,6 @@ class VoxelProcessor : public sc_core::sc_module {
 
   std::unique_ptr<TraceState> trace_;
   std::uint64_t traced_bytes_ = 0;  // of a waveform closed when its window ended
-  MemoryCommand traced_command_{};
 
   // Port register file (operand latches and sticky status).
   std::array<std::uint32_t, 16> operand_regs_{};

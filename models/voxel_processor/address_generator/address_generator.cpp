@@ -133,10 +133,9 @@ bool AddressGenerator::sync_stop(std::uint64_t t) const {
   const std::uint32_t active = controller_.state().issued;
   // The stage-2 register's out-of-subcube bit: the point now in stage 3.
   if (t >= 2) {
+    // (kRay: a slot emptied by an idle skip has a zero vector.)
     const Slot& s = slot(t - (kOutOfSubcubeSeenAtStage - kStageIssue));
-    if (s.cv.valid() && s.cv.flag(ControlVector::kRay) && s.cv.gradient_point() == 0 && !s.own_point &&
-        s.seq == active)
-      return true;
+    if (s.out_of_subcube && s.cv.flag(ControlVector::kRay) && s.seq == active) return true;
   }
   // The VI's stop, for a point of the active ray that was in stage 13 two cycles ago.
   constexpr int kStopAge = (kStageThreshold - kStageIssue) + kStopSignalRegisters;
@@ -148,6 +147,7 @@ IssueDecision AddressGenerator::stage1(std::uint64_t t, bool stop, const std::ar
   const IssueDecision d = read_out(controller_, fifo_, stop, current_);
   Slot& s = slot(t);
   s.cv = d.cv;
+  s.out_of_subcube = false;
   if (!d.cv.valid()) return d;
   if (d.pop) point_ = current_.point_int;
   if (d.new_point)  // integer parts plus the carries of the VI's fraction adders (3.5, 3.7)
@@ -171,8 +171,8 @@ IssueDecision AddressGenerator::stage1(std::uint64_t t, bool stop, const std::ar
   return d;
 }
 
-void AddressGenerator::stage2(std::uint64_t t) {
-  Slot& s = slot(t - (kStageMapping - kStageIssue));
+void AddressGenerator::stage2(std::uint64_t issue) {
+  Slot& s = slot(issue);
   if (!s.cv.valid()) return;
   const ControlVector::Access acc = s.cv.access();
   bool error = false;
@@ -207,6 +207,7 @@ void AddressGenerator::stage2(std::uint64_t t) {
       error |= r < 0;
     }
     s.own_point = s.region[static_cast<std::size_t>(mux)] == 0;
+    s.out_of_subcube = !s.own_point && s.cv.flag(ControlVector::kRay) && s.cv.gradient_point() == 0;
   } else {
     s.region.fill(-1);
     int r = region_of(s.axis[0][0], s.axis[1][0], s.axis[2][0]);
@@ -220,12 +221,11 @@ void AddressGenerator::stage2(std::uint64_t t) {
   s.cv.set_flag(ControlVector::kError, error);
 }
 
-void AddressGenerator::stage3(std::uint64_t t, MemoryCommand& cmd) {
+void AddressGenerator::stage3(std::uint64_t issue, MemoryCommand& cmd) {
   cmd.cs = cmd.we_value = cmd.we_segment = 0;
   cmd.valid = cmd.error = cmd.gradient_error = cmd.end_of_segment = false;
   cmd.mux_select = 0;
-  if (t < kStageSelect - kStageIssue) return;
-  Slot& s = slot(t - (kStageSelect - kStageIssue));
+  Slot& s = slot(issue);
   if (!s.cv.valid()) return;
   if (s.cv.flag(ControlVector::kFirst)) segment_ended_ = false;
   if (segment_ended_) {  // points made after the end of the segment are nulled

@@ -39,13 +39,16 @@ class AddressGenerator : public sc_core::sc_module {
   void set_fifo_depth(int instructions) { fifo_.set_capacity(instructions); }
   void push(const AgOperands& op) { fifo_.push(op); }
 
-  // One pipeline cycle, in the order the top level calls them.
-  // The scheduler's synchronisation wire for this cycle, from registers only: the stage-2
+  // The scheduler's synchronisation wire in pipeline cycle t, from registers only: the stage-2
   // register's out-of-subcube bit of the active ray, or the VI's stop (registered at the input).
   bool sync_stop(std::uint64_t t) const;
-  void stage3(std::uint64_t t, MemoryCommand& r3_inputs);
-  void stage2(std::uint64_t t);
+  // Stage 1 in pipeline cycle t: the access that enters the pipeline (slot t).
   IssueDecision stage1(std::uint64_t t, bool sync_stop, const std::array<std::uint8_t, 3>& carries);
+  // Stages 2 and 3 of the access that entered stage 1 in pipeline cycle `issue` (it is there in
+  // cycles issue + 1 and issue + 2; see VoxelProcessor::step for why one pass per access is exact).
+  void stage2(std::uint64_t issue);
+  void stage3(std::uint64_t issue, MemoryCommand& r3_inputs);
+  ControlVector cv_of(std::uint64_t issue) const { return slots_[issue].cv; }
   void clock_stop_input(bool vi_stop) { stop_in_ = vi_stop; }  // the AG's input register
 
   Controller& controller() { return controller_; }
@@ -79,10 +82,6 @@ class AddressGenerator : public sc_core::sc_module {
     segment_ended_ = gradient_error_acc_ = stop_in_ = false;
   }
 
-  // Explicit pins, for the pin report (their widths are in chip_wires.hpp).
-  // The control vector the access in `stage` carries during pipeline cycle t (for waveforms).
-  ControlVector stage_cv(std::uint64_t t, int stage) const { return slots_.stage_cv(t, stage); }
-
   std::vector<PinGroup> pins() const;
 
  private:
@@ -98,6 +97,7 @@ class AddressGenerator : public sc_core::sc_module {
     std::array<std::array<AxisClass, 2>, 3> axis{};  // stage 2: the base and base + 1 along each axis
     std::array<std::int8_t, kBankCount> region{};  // -1 not stored, 0 own, 1..26 shell subvolume + 1
     bool own_point = false;                        // the base voxel is in an own subcube
+    bool out_of_subcube = false;                   // stage-2 register: a ray's point left the own subcubes
     bool all_own = false;                          // the whole octet is in one own subcube
   };
   Slot& slot(std::uint64_t t) { return slots_[t]; }

@@ -37,8 +37,8 @@ IssueDecision SegmentInterpolator::stage1(std::uint64_t t, bool sync_stop) {
   return d;
 }
 
-void SegmentInterpolator::memory_input(std::uint64_t t, const MemoryCommand& ag, const BankData& data) {
-  Slot& s = slot(t - (kStageMemory - kStageIssue));
+void SegmentInterpolator::memory_input(std::uint64_t issue, const MemoryCommand& ag, const BankData& data) {
+  Slot& s = slot(issue);
   if (!s.cv.valid()) return;
   merge_ag_decisions(s.cv, ag);
   s.bank = data.segment;
@@ -71,44 +71,32 @@ void SegmentInterpolator::stage_lut(Slot& s) {
   s.record = here;
 }
 
-void SegmentInterpolator::back_end(std::uint64_t t, const Stage13Outcome& vi_outcome) {
-  // Stage 38: the FIFO write, in step with the VI's.
-  if (t >= kStageFifoWrite - kStageIssue) {
-    Slot& w = slot(t - (kStageFifoWrite - kStageIssue));
-    if (w.cv.valid() && w.cv.flag(ControlVector::kRecord) && !w.cv.flag(ControlVector::kSquash)) {
-      results_.push(w.record);
-    }
+bool SegmentInterpolator::write_result(std::uint64_t t) {
+  if (t < kStageFifoWrite - kStageIssue) return false;
+  const Slot& w = slot(t - (kStageFifoWrite - kStageIssue));
+  if (!(w.cv.valid() && w.cv.flag(ControlVector::kRecord) && !w.cv.flag(ControlVector::kSquash))) return false;
+  results_.push(w.record);
+  return true;
+}
+
+void SegmentInterpolator::back_end(std::uint64_t issue, const Stage13Outcome& vi_outcome) {
+  Slot& s = slot(issue);
+  if (!s.cv.valid()) return;
+  s.octet = route_octet(s.bank, s.cv.mux_select());  // 5: corner d from bank d xor m
+  // 6: the nearest voxel from the weights' top bits
+  const int d = (s.w[2] >= kNearestHalf) << 2 | (s.w[1] >= kNearestHalf) << 1 | (s.w[0] >= kNearestHalf);
+  s.segment = s.octet[static_cast<std::size_t>(d)];
+  stage_lut(s);  // 7
+  // 14: the VI's stage-13 decision joins this chip's control vector (registered wire).
+  if (vi_outcome.squash) s.cv.set_flag(ControlVector::kSquash);
+  if (vi_outcome.becomes_end) {
+    s.cv.set_flag(ControlVector::kRecord);
+    s.record = SiRecord{};
   }
-  // Stage 14: the VI's stage-13 decision joins this chip's control vector (registered wire).
-  if (t >= kStageThreshold) {
-    Slot& s = slot(t - kStageThreshold);
-    if (s.cv.valid()) {
-      if (vi_outcome.squash) s.cv.set_flag(ControlVector::kSquash);
-      if (vi_outcome.becomes_end) {
-        s.cv.set_flag(ControlVector::kRecord);
-        s.record = SiRecord{};
-      }
-      // An end found by the AG: the end record has no SI data.
-      if (s.cv.flag(ControlVector::kRay) && s.cv.flag(ControlVector::kEndOfSegment)) {
-        s.cv.set_flag(ControlVector::kRecord);
-        s.record = SiRecord{};
-      }
-    }
-  }
-  if (t >= kStageLut - kStageIssue) {
-    Slot& s = slot(t - (kStageLut - kStageIssue));
-    if (s.cv.valid()) stage_lut(s);
-  }
-  if (t >= kStageSiNearest - kStageIssue) {  // nearest voxel from the weights' top bits
-    Slot& s = slot(t - (kStageSiNearest - kStageIssue));
-    if (s.cv.valid()) {
-      const int d = (s.w[2] >= kNearestHalf) << 2 | (s.w[1] >= kNearestHalf) << 1 | (s.w[0] >= kNearestHalf);
-      s.segment = s.octet[static_cast<std::size_t>(d)];
-    }
-  }
-  if (t >= kStageSiMux - kStageIssue) {
-    Slot& s = slot(t - (kStageSiMux - kStageIssue));
-    if (s.cv.valid()) s.octet = route_octet(s.bank, s.cv.mux_select());  // corner d from bank d xor m
+  // An end found by the AG: the end record has no SI data.
+  if (s.cv.flag(ControlVector::kRay) && s.cv.flag(ControlVector::kEndOfSegment)) {
+    s.cv.set_flag(ControlVector::kRecord);
+    s.record = SiRecord{};
   }
 }
 

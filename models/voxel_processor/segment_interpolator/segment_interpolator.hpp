@@ -44,10 +44,15 @@ class SegmentInterpolator : public sc_core::sc_module {
     results_.set_capacity(results);
   }
 
-  void back_end(std::uint64_t t, const Stage13Outcome& vi_outcome);
-  void memory_input(std::uint64_t t, const MemoryCommand& ag, const BankData& data);
+  // In pipeline cycle t.
   IssueDecision stage1(std::uint64_t t, bool sync_stop);
-  SegmentNumber store_segment(std::uint64_t t) const { return slot(t - (kStageMemory - kStageIssue)).store_segment; }
+  bool write_result(std::uint64_t t);  // stage 38, in step with the VI's
+  // The access that entered stage 1 in pipeline cycle `issue`: its input register (stage 4 -> 5),
+  // stages 5..7 and, at stage 14, the VI's stage-13 outcome (a registered wire).
+  void memory_input(std::uint64_t issue, const MemoryCommand& ag, const BankData& data);
+  void back_end(std::uint64_t issue, const Stage13Outcome& vi_outcome);
+  SegmentNumber store_segment(std::uint64_t issue) const { return slot(issue).store_segment; }
+  ControlVector cv_of(std::uint64_t issue) const { return slots_[issue].cv; }
 
   int result_count() const { return results_.size(); }
   const SiRecord& result_head() const { return results_.front(); }
@@ -59,9 +64,6 @@ class SegmentInterpolator : public sc_core::sc_module {
   Controller& controller() { return controller_; }
   const Controller& controller() const { return controller_; }
   const std::array<LutEntry, kSegmentCount>& lut() const { return lut_; }
-
-  // The control vector the access in `stage` carries during pipeline cycle t (for waveforms).
-  ControlVector stage_cv(std::uint64_t t, int stage) const { return slots_.stage_cv(t, stage); }
 
   std::vector<PinGroup> pins() const;
 

@@ -41,11 +41,24 @@ bool VoxelInterpolator::record_waiting(std::uint64_t t) const {
   return s.cv.valid() && s.cv.flag(ControlVector::kRecord) && !s.cv.flag(ControlVector::kSquash);
 }
 
+bool VoxelInterpolator::write_result(std::uint64_t t) {
+  if (!record_waiting(t)) return false;
+  results_.push(slot(t - (kStageFifoWrite - kStageIssue)).record);
+  return true;
+}
+
+bool VoxelInterpolator::stop_out(std::uint64_t t) const {
+  if (t < kStageThreshold) return false;
+  const Slot& s = slot(t - kStageThreshold);  // in stage 13 during cycle t - 1
+  return s.cv.valid() && s.stop;              // (an idle skip leaves a zero vector)
+}
+
 IssueDecision VoxelInterpolator::stage1(std::uint64_t t, bool sync_stop, std::array<std::uint8_t, 3>& carries) {
   carries = {0, 0, 0};
   const IssueDecision d = read_out(controller_, fifo_, sync_stop, current_);
   Slot& s = slot(t);
   s.cv = d.cv;
+  s.stop = false;
   if (!d.cv.valid()) return d;
   if (d.pop) frac_ = current_.frac;
   if (d.new_point) add_fractions(frac_, current_.inc_frac, carries);  // the carries go to the AG
@@ -56,15 +69,15 @@ IssueDecision VoxelInterpolator::stage1(std::uint64_t t, bool sync_stop, std::ar
   return d;
 }
 
-void VoxelInterpolator::memory_input(std::uint64_t t, const MemoryCommand& ag, const BankData& data) {
-  Slot& s = slot(t - (kStageMemory - kStageIssue));
+void VoxelInterpolator::memory_input(std::uint64_t issue, const MemoryCommand& ag, const BankData& data) {
+  Slot& s = slot(issue);
   if (!s.cv.valid()) return;
   // The AG's decisions join this chip's copy of the control vector at its input register.
   merge_ag_decisions(s.cv, ag);
   s.bank = data.value;
 }
 
-void VoxelInterpolator::end_record(Slot& s, std::uint8_t flags, VoxelValue value, bool stop) {
+void VoxelInterpolator::end_record(Slot& s, std::uint8_t flags, VoxelValue value, bool stop, Stage13Outcome& outcome) {
   s.cv.set_flag(ControlVector::kRecord);
   s.record = ViRecord{};
   s.record.flags = static_cast<std::uint8_t>(kFlagEndOfSegment | flags);
@@ -73,13 +86,13 @@ void VoxelInterpolator::end_record(Slot& s, std::uint8_t flags, VoxelValue value
   s.cv.set_flag(ControlVector::kExceeded, (flags & kFlagThresholdExceeded) != 0);
   s.cv.set_flag(ControlVector::kCountLimit, (flags & kFlagCountLimit) != 0);
   if (stop) {
-    stop_next_ = true;
+    s.stop = true;
     squashing_ = true;
-    outcome_next_.becomes_end = true;
+    outcome.becomes_end = true;
   }
 }
 
-void VoxelInterpolator::stage13(Slot& s) {
+void VoxelInterpolator::stage13(Slot& s, Stage13Outcome& outcome) {
   const ControlVector& cv = s.cv;
   if (cv.flag(ControlVector::kFirst)) {
     squashing_ = false;
@@ -87,7 +100,7 @@ void VoxelInterpolator::stage13(Slot& s) {
   }
   if (squashing_) {
     s.cv.set_flag(ControlVector::kSquash);
-    outcome_next_.squash = true;
+    outcome.squash = true;
     return;
   }
   if (cv.flag(ControlVector::kLoadThreshold)) threshold_ = static_cast<VoxelValue>(s.store_value & kValueMax);
@@ -99,17 +112,17 @@ void VoxelInterpolator::stage13(Slot& s) {
   const int g = cv.gradient_point();
   if (cv.flag(ControlVector::kRay)) {
     if (cv.flag(ControlVector::kEndOfSegment)) {  // the AG found the segment's end (3.7)
-      end_record(s, 0, 0, false);
+      end_record(s, 0, 0, false, outcome);
       return;
     }
     if (g == 0) {
       if (counter_ == kMaxSegmentPoints) {  // the 16-bit counter is full: end the segment
-        end_record(s, kFlagCountLimit, 0, true);
+        end_record(s, kFlagCountLimit, 0, true, outcome);
         return;
       }
       ++counter_;
       if (cv.flag(ControlVector::kSearch)) {
-        if (s.value > threshold_) end_record(s, kFlagThresholdExceeded, s.value, true);
+        if (s.value > threshold_) end_record(s, kFlagThresholdExceeded, s.value, true, outcome);
         return;
       }
     }
@@ -226,58 +239,30 @@ void VoxelInterpolator::normalization_stage(int k, Slot& s) {
   s.record.length = s.length;
 }
 
-void VoxelInterpolator::back_end(std::uint64_t t) {
-  stop_next_ = false;
-  outcome_next_ = Stage13Outcome{};
-  // The gradient and normalization units: only the stages that hold a gradient work. Each
-  // gradient is in stage 13 + k at k cycles after it left stage 13.
-  for (int i = 0; i < gradients_active_;) {
-    const std::uint64_t age = t - gradient_launch_[static_cast<std::size_t>(i)];
-    Slot& s = slot(gradient_launch_[static_cast<std::size_t>(i)] - (kStageThreshold - kStageIssue));
-    if (age <= static_cast<std::uint64_t>(kGradientStages)) {
-      gradient_stage(static_cast<int>(age), s);
-    } else {
-      normalization_stage(static_cast<int>(age) - kGradientStages, s);
-    }
-    if (age == static_cast<std::uint64_t>(kGradientStages + kNormalizationStages)) {
-      gradient_launch_[static_cast<std::size_t>(i)] = gradient_launch_[static_cast<std::size_t>(gradients_active_ - 1)];
-      --gradients_active_;
-    } else {
-      ++i;
-    }
+Stage13Outcome VoxelInterpolator::back_end(std::uint64_t issue) {
+  Stage13Outcome outcome;
+  Slot& s = slot(issue);
+  if (!s.cv.valid()) return outcome;  // nulled (or not stored) by the AG: no stage below acts
+  // Stages 5..12: the multiplexor and the interpolation tree (the products of a lerp in its
+  // first stage, the rounded sums in its second).
+  if (tree_works(s.cv)) {
+    route_octet(s.bank, s.cv.mux_select(), s.octet);  // 5: corner d from bank d xor m
+    for (std::size_t j = 0; j < 4; ++j) s.x[j] = (s.octet[2 * j + 1] - s.octet[2 * j]) * s.w[0];  // 6
+    for (std::size_t j = 0; j < 4; ++j) s.x[j] = lerp_sum(s.octet[2 * j], s.x[j]);                // 7
+    for (std::size_t i = 0; i < 2; ++i) s.y[i] = (s.x[2 * i + 1] - s.x[2 * i]) * s.w[1];          // 8
+    for (std::size_t i = 0; i < 2; ++i) s.y[i] = lerp_sum(s.x[2 * i], s.y[i]);                    // 9
+    s.z = (s.y[1] - s.y[0]) * s.w[2];                                                             // 10
+    s.z = lerp_sum(s.y[0], s.z);                                                                  // 11
+    s.value = static_cast<VoxelValue>(s.z);                                                       // 12
   }
-  // Stage 38: the result FIFO write.
-  if (t >= kStageFifoWrite - kStageIssue) {
-    Slot& w = slot(t - (kStageFifoWrite - kStageIssue));
-    if (w.cv.valid() && w.cv.flag(ControlVector::kRecord) && !w.cv.flag(ControlVector::kSquash)) {
-      results_.push(w.record);
-    }
+  stage13(s, outcome);
+  // Stages 14..29 the gradient unit, 30..38 the normalization unit (the record is complete when
+  // it reaches stage 38).
+  if (gradient_works(s.cv)) {
+    for (int k = 1; k <= kGradientStages; ++k) gradient_stage(k, s);
+    for (int k = 1; k <= kNormalizationStages; ++k) normalization_stage(k, s);
   }
-  if (t >= kStageThreshold - kStageIssue) {
-    Slot& s = slot(t - (kStageThreshold - kStageIssue));
-    if (s.cv.valid()) {
-      stage13(s);
-      // The simulator's index of the slots the gradient stages must visit (not hardware state).
-      if (gradient_works(s.cv)) gradient_launch_[static_cast<std::size_t>(gradients_active_++)] = t;
-    }
-  }
-  // Stages 12..5: the interpolation tree, from its output back to the multiplexor.
-  auto at = [&](int stage) -> Slot* {
-    Slot& s = slot(t - static_cast<std::uint64_t>(stage - kStageIssue));  // the ring starts invalid
-    return tree_works(s.cv) ? &s : nullptr;
-  };
-  if (Slot* s = at(kStageTreeOut)) s->value = static_cast<VoxelValue>(s->z);
-  if (Slot* s = at(kStageLerpZ + 1)) s->z = lerp_sum(s->y[0], s->z);
-  if (Slot* s = at(kStageLerpZ)) s->z = (s->y[1] - s->y[0]) * s->w[2];
-  if (Slot* s = at(kStageLerpY + 1))
-    for (std::size_t i = 0; i < 2; ++i) s->y[i] = lerp_sum(s->x[2 * i], s->y[i]);
-  if (Slot* s = at(kStageLerpY))
-    for (std::size_t i = 0; i < 2; ++i) s->y[i] = (s->x[2 * i + 1] - s->x[2 * i]) * s->w[1];
-  if (Slot* s = at(kStageLerpX + 1))
-    for (std::size_t j = 0; j < 4; ++j) s->x[j] = lerp_sum(s->octet[2 * j], s->x[j]);
-  if (Slot* s = at(kStageLerpX))
-    for (std::size_t j = 0; j < 4; ++j) s->x[j] = (s->octet[2 * j + 1] - s->octet[2 * j]) * s->w[0];
-  if (Slot* s = at(kStageMux)) route_octet(s->bank, s->cv.mux_select(), s->octet);  // corner d from bank d xor m
+  return outcome;
 }
 
 }  // namespace div2a::vp

@@ -49,20 +49,22 @@ class VoxelInterpolator : public sc_core::sc_module {
   bool fifo_full() const { return fifo_.full(); }
   void push(const ViOperands& op) { fifo_.push(op); }
 
-  // Per cycle (see VoxelProcessor::step for the order).
+  // In pipeline cycle t (see VoxelProcessor::step for the order).
   bool hold(std::uint64_t t) const { return results_.full() && record_waiting(t); }  // full, and a record waits
   bool record_waiting(std::uint64_t t) const;     // stage 38 holds a record for the result FIFO
-  void back_end(std::uint64_t t);                 // stages 38..5, FIFO write
-  void memory_input(std::uint64_t t, const MemoryCommand& ag, const BankData& data);  // R4
+  bool write_result(std::uint64_t t);             // stage 38: the record into the result FIFO, if any
   IssueDecision stage1(std::uint64_t t, bool sync_stop, std::array<std::uint8_t, 3>& carries);
-  void clock_outputs() {  // end of cycle: the output registers take their new values
-    stop_out_ = stop_next_;
-    outcome_out_ = outcome_next_;
-  }
-  bool stop_out() const { return stop_out_; }
-  const Stage13Outcome& outcome_out() const { return outcome_out_; }
+  // The stop wire to the AG during cycle t: the stage-13 output register (threshold exceeded or
+  // counter full at the point that was in stage 13 in cycle t - 1).
+  bool stop_out(std::uint64_t t) const;
+  // The access that entered stage 1 in pipeline cycle `issue`, from its input register (R4, the
+  // bank value lines and the AG's decisions, stage 4 -> 5) through stages 5..37. Returns the
+  // stage-13 outcome for the SI's copy of its control vector.
+  void memory_input(std::uint64_t issue, const MemoryCommand& ag, const BankData& data);
+  Stage13Outcome back_end(std::uint64_t issue);
   // Data the VI drives on the bank value lines for a store (stage 4).
-  VoxelValue store_value(std::uint64_t t) const { return slot(t - (kStageMemory - kStageIssue)).store_value; }
+  VoxelValue store_value(std::uint64_t issue) const { return slot(issue).store_value; }
+  ControlVector cv_of(std::uint64_t issue) const { return slots_[issue].cv; }
 
   // Result FIFO (VI half).
   int result_count() const { return results_.size(); }
@@ -82,14 +84,12 @@ class VoxelInterpolator : public sc_core::sc_module {
   const Controller& controller() const { return controller_; }
   VoxelValue threshold() const { return threshold_; }
 
-  // The control vector the access in `stage` carries during pipeline cycle t (for waveforms).
-  ControlVector stage_cv(std::uint64_t t, int stage) const { return slots_.stage_cv(t, stage); }
-
   std::vector<PinGroup> pins() const;
 
  private:
   struct Slot {
     ControlVector cv;
+    bool stop = false;                 // stage 13 raised the stop signal for this point
     std::array<std::uint16_t, 3> w{};  // interpolation weights
     VoxelValue store_value = 0;
     std::array<VoxelValue, kBankCount> bank{};  // R4: the bank value lines
@@ -113,10 +113,10 @@ class VoxelInterpolator : public sc_core::sc_module {
   };
   Slot& slot(std::uint64_t t) { return slots_[t]; }
   const Slot& slot(std::uint64_t t) const { return slots_[t]; }
-  void stage13(Slot& s);
+  void stage13(Slot& s, Stage13Outcome& outcome);
   void gradient_stage(int k, Slot& s);       // k = 1..16
   void normalization_stage(int k, Slot& s);  // k = 1..9
-  void end_record(Slot& s, std::uint8_t flags, VoxelValue value, bool stop);
+  void end_record(Slot& s, std::uint8_t flags, VoxelValue value, bool stop, Stage13Outcome& outcome);
 
   Controller controller_;
   RingFifo<ViOperands, kMaxInstructionFifoDepth> fifo_;
@@ -133,13 +133,6 @@ class VoxelInterpolator : public sc_core::sc_module {
   bool centre_error_ = false;
   std::uint16_t centre_count_ = 0;
   std::array<VoxelValue, 6> samples_{};
-  // output registers
-  bool stop_out_ = false, stop_next_ = false;
-  Stage13Outcome outcome_out_{}, outcome_next_{};
-  // Gradients in the gradient and normalization units: the pipeline cycle each left stage 13.
-  // At most one per 7 cycles over 25 stages: four at once.
-  std::array<std::uint64_t, 4> gradient_launch_{};
-  int gradients_active_ = 0;
   // result FIFO, VI half
   RingFifo<ViRecord, kMaxResultFifoDepth> results_;
 };
