@@ -3,17 +3,15 @@
 namespace div2a::vp {
 
 namespace {
-bool is_ray(Opcode op) { return op == Opcode::Search || op == Opcode::Trace1 || op == Opcode::Trace2; }
-bool has_gradient(Opcode op) { return op == Opcode::ResampleGradient || op == Opcode::Trace1; }
-}  // namespace
+constexpr bool is_ray(Opcode op) { return op == Opcode::Search || op == Opcode::Trace1 || op == Opcode::Trace2; }
+constexpr bool has_gradient(Opcode op) { return op == Opcode::ResampleGradient || op == Opcode::Trace1; }
 
-bool Controller::ray_active() const { return state_.busy && is_ray(static_cast<Opcode>(state_.op)); }
-
-ControlVector Controller::first_access(Opcode op) {
+// The controller's decoder (figure 3.2): the control vector of an instruction's first access,
+// without the tag bit (the parity the controller adds).
+constexpr ControlVector decode(Opcode op) {
   ControlVector cv;
   cv.set_flag(ControlVector::kValid);
   cv.set_flag(ControlVector::kFirst);
-  cv.set_flag(ControlVector::kTag, state_.tag & 1u);
   switch (op) {
     case Opcode::StoreValue:
     case Opcode::StoreSegment:
@@ -68,28 +66,58 @@ ControlVector Controller::first_access(Opcode op) {
   return cv;
 }
 
+// The decoder as the ROM it is: one entry per opcode, with what the controller's sequencing
+// needs of it (a gradient's seven accesses, a ray's points).
+struct DecodedOp {
+  ControlVector first;
+  bool ray, gradient, multi_cycle;
+};
+// 16 entries, one per value of the 4-bit opcode register (14 and 15 decode to no access; only
+// an upset can put them there).
+struct DecodeRom {
+  DecodedOp op[16];
+  std::uint8_t next_phase[8];  // the gradient access counter, modulo 7
+};
+constexpr DecodeRom make_rom() {
+  DecodeRom rom{};
+  for (int i = 0; i < 16; ++i) {
+    const Opcode o = static_cast<Opcode>(i < kOpcodeCount ? i : static_cast<int>(Opcode::FifoClock));
+    rom.op[i] = DecodedOp{decode(o), is_ray(o), has_gradient(o), o == Opcode::ResampleGradient || is_ray(o)};
+  }
+  for (int ph = 0; ph < 8; ++ph) rom.next_phase[ph] = static_cast<std::uint8_t>((ph + 1) % kGradientAccesses);
+  return rom;
+}
+constexpr DecodeRom kRom = make_rom();
+const DecodedOp& decoded(std::uint8_t op) { return kRom.op[op & 15]; }
+}  // namespace
+
+bool Controller::ray_active() const { return state_.busy & decoded(state_.op).ray; }
+
 IssueDecision Controller::step(bool head_valid, Opcode head, bool sync_stop) {
   IssueDecision d;
   if (sync_stop && ray_active()) state_.busy = 0;  // the ray leaves stage 1 this cycle
   if (state_.busy) {
-    const Opcode op = static_cast<Opcode>(state_.op);
+    const DecodedOp& op = decoded(state_.op);
     ControlVector cv = continuation_;
-    state_.phase = has_gradient(op) ? static_cast<std::uint8_t>((state_.phase + 1) % kGradientAccesses) : 0;
+    state_.phase = static_cast<std::uint8_t>(kRom.next_phase[state_.phase & 7] & (0u - static_cast<unsigned>(op.gradient)));
     cv.set(ControlVector::kGradientPoint, state_.phase, 3);
-    if (has_gradient(op) && state_.phase == kGradientAccesses - 1) cv.set_flag(ControlVector::kRecord);
-    d.new_point = is_ray(op) && state_.phase == 0;
-    if (op == Opcode::ResampleGradient && state_.phase == kGradientAccesses - 1) state_.busy = 0;
+    const bool last_gradient_access = op.gradient & (state_.phase == kGradientAccesses - 1);
+    if (last_gradient_access) cv.set_flag(ControlVector::kRecord);
+    d.new_point = op.ray & (state_.phase == 0);
+    state_.busy = static_cast<std::uint8_t>(state_.busy & !(last_gradient_access & !op.ray));  // resample with gradient: seven accesses
     d.cv = cv;
     return d;
   }
   if (!head_valid) return d;  // null cycle
+  const DecodedOp& op = decoded(static_cast<std::uint8_t>(head));
   d.pop = true;
-  d.cv = first_access(head);
+  d.cv = op.first;
+  d.cv.set_flag(ControlVector::kTag, state_.tag & 1u);
   continuation_ = d.cv;  // the later accesses of the instruction: the same vector without "first"
   continuation_.set_flag(ControlVector::kFirst, false);
   state_.op = static_cast<std::uint8_t>(head);
   state_.phase = 0;
-  state_.busy = (head == Opcode::ResampleGradient || is_ray(head)) ? 1 : 0;
+  state_.busy = op.multi_cycle ? 1 : 0;
   state_.tag ^= 1u;
   ++state_.issued;
   return d;

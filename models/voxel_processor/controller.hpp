@@ -48,7 +48,6 @@ class Controller {
   bool ray_active() const;
 
  private:
-  ControlVector first_access(Opcode op);
   ControllerState state_;
   ControlVector continuation_;  // derived from state_.op when it was taken; not part of the compared state
 };

@@ -15,13 +15,19 @@ namespace div2a::vp {
 
 static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the lanes are packed little-endian");
 
+// A butterfly stage passes or swaps by the select bit, as a multiplexor does: no branch on it.
+inline std::uint64_t select(int bit, std::uint64_t if_set, std::uint64_t if_clear) {
+  const std::uint64_t mask = 0 - static_cast<std::uint64_t>(bit != 0);
+  return (if_set & mask) | (if_clear & ~mask);
+}
+
 // Eight 8-bit lanes (segment numbers): lane d at bits 8d.
 inline std::array<SegmentNumber, 8> route_octet(const std::array<SegmentNumber, 8>& bank, int m) {
   std::uint64_t x;
   std::memcpy(&x, bank.data(), 8);
-  if (m & 1) x = ((x & 0x00FF00FF00FF00FFull) << 8) | ((x >> 8) & 0x00FF00FF00FF00FFull);
-  if (m & 2) x = ((x & 0x0000FFFF0000FFFFull) << 16) | ((x >> 16) & 0x0000FFFF0000FFFFull);
-  if (m & 4) x = (x << 32) | (x >> 32);
+  x = select(m & 1, ((x & 0x00FF00FF00FF00FFull) << 8) | ((x >> 8) & 0x00FF00FF00FF00FFull), x);
+  x = select(m & 2, ((x & 0x0000FFFF0000FFFFull) << 16) | ((x >> 16) & 0x0000FFFF0000FFFFull), x);
+  x = select(m & 4, (x << 32) | (x >> 32), x);
   std::array<SegmentNumber, 8> out;
   std::memcpy(out.data(), &x, 8);
   return out;
@@ -33,14 +39,12 @@ inline void route_octet(const std::array<VoxelValue, 8>& bank, int m, std::array
   std::uint64_t w[2];
   std::memcpy(w, bank.data(), 16);
   for (std::uint64_t& x : w) {
-    if (m & 1) x = ((x & 0x0000FFFF0000FFFFull) << 16) | ((x >> 16) & 0x0000FFFF0000FFFFull);
-    if (m & 2) x = (x << 32) | (x >> 32);
+    x = select(m & 1, ((x & 0x0000FFFF0000FFFFull) << 16) | ((x >> 16) & 0x0000FFFF0000FFFFull), x);
+    x = select(m & 2, (x << 32) | (x >> 32), x);
   }
-  if (m & 4) {
-    const std::uint64_t t = w[0];
-    w[0] = w[1];
-    w[1] = t;
-  }
+  const std::uint64_t lo = w[0], hi = w[1];
+  w[0] = select(m & 4, hi, lo);
+  w[1] = select(m & 4, lo, hi);
   std::array<VoxelValue, 8> lanes;
   std::memcpy(lanes.data(), w, 16);
   for (std::size_t d = 0; d < 8; ++d) octet[d] = lanes[d];

@@ -44,8 +44,11 @@ VoxelProcessor::VoxelProcessor(sc_core::sc_module_name name, const VoxelProcesso
       si_("segment_interpolator"),
       r3_("r3", params.r3) {
   for (int b = 0; b < kBankCount; ++b)
+  {
     banks_.push_back(std::make_unique<SramBank>(("bank" + std::to_string(b)).c_str(), geometry_.bank_depth,
                                                 params.sram_access_ns));
+    bank_[static_cast<std::size_t>(b)] = banks_.back().get();
+  }
   ag_.set_fifo_depth(params.instruction_fifo_depth);
   vi_.set_fifo_depths(params.instruction_fifo_depth, params.result_fifo_depth);
   si_.set_fifo_depths(params.instruction_fifo_depth, params.result_fifo_depth);
@@ -360,14 +363,15 @@ void VoxelProcessor::step() {
     const MemoryCommand& cmd = r3_.q();  // stage 4: R3 drives the banks
     if (snap) snap->r3 = cmd;
     BankData data;
-    if (cmd.cs) {
+    if (cmd.we_value | cmd.we_segment) {  // a store: the VI and SI drive the data lines
       const VoxelValue wv = vi_.store_value(t);
       const SegmentNumber ws = si_.store_segment(t);
-      for (int b = 0; b < kBankCount; ++b)
-        banks_[static_cast<std::size_t>(b)]->access(cmd.address[static_cast<std::size_t>(b)], (cmd.cs >> b) & 1,
-                                                    (cmd.we_value >> b) & 1, (cmd.we_segment >> b) & 1, wv, ws,
-                                                    data.value[static_cast<std::size_t>(b)],
-                                                    data.segment[static_cast<std::size_t>(b)]);
+      for (std::size_t b = 0; b < kBankCount; ++b)
+        bank_[b]->access(cmd.address[b], (cmd.cs >> b) & 1, (cmd.we_value >> b) & 1, (cmd.we_segment >> b) & 1, wv,
+                         ws, data.value[b], data.segment[b]);
+    } else if (cmd.cs) {  // a read: every selected bank drives its data lines, the others nothing
+      for (std::size_t b = 0; b < kBankCount; ++b)
+        bank_[b]->read(cmd.address[b], (cmd.cs >> b) & 1, data.value[b], data.segment[b]);
     }
     vi_.memory_input(t, cmd, data);
     si_.memory_input(t, cmd, data);

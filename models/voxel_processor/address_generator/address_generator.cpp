@@ -262,10 +262,16 @@ void AddressGenerator::stage3(std::uint64_t issue, MemoryCommand& cmd) {
     const std::uint32_t fz[2] = {block | static_cast<std::uint32_t>(s.axis[2][0].ls) << (2 * shift_h_),
                                  block | static_cast<std::uint32_t>(s.axis[2][1].ls) << (2 * shift_h_)};
     cmd.cs = 0xFF;
-    const int mux = cmd.mux_select;
-    for (int b = 0; b < kBankCount; ++b) {
-      const int d = b ^ mux;
-      cmd.address[static_cast<std::size_t>(b)] = fz[(d >> 2) & 1] | fy[(d >> 1) & 1] | fx[d & 1];
+    // Bank b serves corner d = b xor m: along each axis the bank's own bit picks base or base + 1.
+    const unsigned mux = cmd.mux_select;
+    const std::uint32_t x0 = fx[mux & 1], x1 = fx[~mux & 1];
+    const std::uint32_t y0 = fy[(mux >> 1) & 1], y1 = fy[(~mux >> 1) & 1];
+    const std::uint32_t z0 = fz[(mux >> 2) & 1], z1 = fz[(~mux >> 2) & 1];
+    const std::uint32_t zy[4] = {z0 | y0, z0 | y1, z1 | y0, z1 | y1};
+    std::uint32_t* a = cmd.address.data();
+    for (int zyb = 0; zyb < 4; ++zyb) {
+      a[2 * zyb] = zy[zyb] | x0;
+      a[2 * zyb + 1] = zy[zyb] | x1;
     }
     return;
   }

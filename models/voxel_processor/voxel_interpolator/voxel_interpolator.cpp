@@ -1,5 +1,7 @@
 #include "voxel_processor/voxel_interpolator/voxel_interpolator.hpp"
 
+#include <utility>
+
 #include "voxel_processor/multiplexor.hpp"
 
 namespace div2a::vp {
@@ -159,85 +161,82 @@ void VoxelInterpolator::stage13(Slot& s, Stage13Outcome& outcome) {
   if (cv.flag(ControlVector::kRay)) s.record.count = static_cast<std::uint16_t>(counter_);
 }
 
-void VoxelInterpolator::gradient_stage(int k, Slot& s) {
-  switch (k) {
-    case 1:  // differences G(+1) - G(-1)
-      for (std::size_t a = 0; a < 3; ++a)
-        s.diff[a] = static_cast<std::int32_t>(s.samples[2 * a + 1]) - static_cast<std::int32_t>(s.samples[2 * a]);
-      return;
-    case 2:
-      for (std::size_t a = 0; a < 3; ++a) s.square[a] = static_cast<std::uint32_t>(s.diff[a] * s.diff[a]);
-      return;
-    case 3:
-      s.sum = s.square[0] + s.square[1] + s.square[2];
-      return;
-    case 4: {  // normalising shift into [1/4, 1), then x0 = u + 1/4, y0 = u - 1/4
-      s.k = 0;
-      while (s.k < 14 && (static_cast<std::uint64_t>(1) << (2 * s.k)) <= s.sum) ++s.k;
-      const std::int64_t u = static_cast<std::int64_t>(s.sum) << (kCordicFracBits - 2 * s.k);
-      const std::int64_t quarter = static_cast<std::int64_t>(1) << (kCordicFracBits - 2);
-      s.cx = u + quarter;
-      s.cy = u - quarter;
-      return;
-    }
-    case 16: {  // gain compensation, shift back, round half up
-      if (s.sum == 0) {
-        s.length = 0;
-        return;
-      }
-      const int shift = kCordicFracBits + kCordicGainFracBits - s.k;
-      const std::int64_t scaled = s.cx * static_cast<std::int64_t>(kCordicGainInverse);
-      s.length = static_cast<std::uint16_t>((scaled + (static_cast<std::int64_t>(1) << (shift - 1))) >> shift);
+template <int K>
+void VoxelInterpolator::gradient_stage(Slot& s) {
+  if constexpr (K == 1) {  // differences G(+1) - G(-1)
+    for (std::size_t a = 0; a < 3; ++a)
+      s.diff[a] = static_cast<std::int32_t>(s.samples[2 * a + 1]) - static_cast<std::int32_t>(s.samples[2 * a]);
+  } else if constexpr (K == 2) {
+    for (std::size_t a = 0; a < 3; ++a) s.square[a] = static_cast<std::uint32_t>(s.diff[a] * s.diff[a]);
+  } else if constexpr (K == 3) {
+    s.sum = s.square[0] + s.square[1] + s.square[2];
+  } else if constexpr (K == 4) {  // normalising shift into [1/4, 1), then x0 = u + 1/4, y0 = u - 1/4
+    // k: the least k with 4^k > sum (at most 14), i.e. half the sum's bit length, rounded up.
+    const int bits = s.sum == 0 ? 0 : 32 - __builtin_clz(s.sum);
+    s.k = bits + 1 >= 28 ? 14 : (bits + 1) / 2;
+    const std::int64_t u = static_cast<std::int64_t>(s.sum) << (kCordicFracBits - 2 * s.k);
+    const std::int64_t quarter = static_cast<std::int64_t>(1) << (kCordicFracBits - 2);
+    s.cx = u + quarter;
+    s.cy = u - quarter;
+  } else if constexpr (K == 16) {  // gain compensation, shift back, round half up
+    if (s.sum == 0) {
+      s.length = 0;
       return;
     }
-    default: {  // stages 5..15: two hyperbolic CORDIC iterations each
-      const std::size_t first = static_cast<std::size_t>(2 * (k - 5));
-      for (std::size_t it = first; it < first + 2; ++it) {
-        const int i = kCordicSchedule[it];
-        const std::int64_t xs = s.cx >> i, ys = s.cy >> i;
-        if (s.cy >= 0) {
-          s.cx -= ys;
-          s.cy -= xs;
-        } else {
-          s.cx += ys;
-          s.cy += xs;
-        }
-      }
-      return;
+    const int shift = kCordicFracBits + kCordicGainFracBits - s.k;
+    const std::int64_t scaled = s.cx * static_cast<std::int64_t>(kCordicGainInverse);
+    s.length = static_cast<std::uint16_t>((scaled + (static_cast<std::int64_t>(1) << (shift - 1))) >> shift);
+  } else {  // stages 5..15: two hyperbolic CORDIC iterations each
+    static_assert(K >= 5 && K <= 15, "the gradient unit has 16 stages");
+    for (std::size_t it = 2 * (K - 5); it < 2 * (K - 5) + 2; ++it) {
+      const int i = kCordicSchedule[it];
+      const std::int64_t xs = s.cx >> i, ys = s.cy >> i;
+      // y >= 0: x -= y >> i, y -= x >> i; y < 0: both added. neg is all ones when y < 0.
+      const std::int64_t neg = s.cy >> 63;
+      s.cx -= (ys ^ neg) - neg;
+      s.cy -= (xs ^ neg) - neg;
     }
   }
 }
 
-void VoxelInterpolator::normalization_stage(int k, Slot& s) {
+template <int K>
+void VoxelInterpolator::normalization_stage(Slot& s) {
   const std::uint32_t len = s.length;
-  if (k == 1) {  // magnitudes and the saturation test: |g| >= L would need a 17th quotient bit
+  if constexpr (K == 1) {  // magnitudes and the saturation test: |g| >= L would need a 17th quotient bit
     for (std::size_t a = 0; a < 3; ++a) {
       const std::uint32_t m = static_cast<std::uint32_t>(s.diff[a] < 0 ? -s.diff[a] : s.diff[a]);
       s.sat[a] = len != 0 && m >= len;
       s.rem[a] = s.sat[a] ? 0 : m;
       s.quot[a] = 0;
     }
-    return;
-  }
-  if (len == 0) return;
-  for (std::size_t a = 0; a < 3; ++a)  // restoring division, two quotient bits per stage
-    for (int b = 0; b < 2; ++b) {
-      s.rem[a] <<= 1;
-      s.quot[a] <<= 1;
-      if (s.rem[a] >= len) {
-        s.rem[a] -= len;
-        s.quot[a] |= 1;
+  } else {
+    static_assert(K >= 2 && K <= kNormalizationStages, "the normalization unit has 9 stages");
+    if (len == 0) return;
+    for (std::size_t a = 0; a < 3; ++a)  // restoring division, two quotient bits per stage
+      for (int b = 0; b < 2; ++b) {
+        const std::uint32_t r = s.rem[a] << 1;
+        const std::uint32_t fits = r >= len ? 1u : 0u;
+        s.rem[a] = r - (len & (0u - fits));
+        s.quot[a] = s.quot[a] << 1 | fits;
       }
+    if constexpr (K == kNormalizationStages) {
+      for (std::size_t a = 0; a < 3; ++a) {  // round half up, saturate, sign
+        std::uint32_t mag = s.sat[a] ? kNormalMagnitudeMax : (s.quot[a] + 1) >> 1;
+        if (mag > static_cast<std::uint32_t>(kNormalMagnitudeMax)) mag = kNormalMagnitudeMax;
+        const std::int32_t v = static_cast<std::int32_t>(mag);
+        s.record.normal[a] = static_cast<std::int16_t>(s.diff[a] < 0 ? -v : v);
+      }
+      s.record.length = s.length;
     }
-  if (k < kNormalizationStages) return;
-  for (std::size_t a = 0; a < 3; ++a) {  // round half up, saturate, sign
-    std::uint32_t mag = len == 0 ? 0 : s.sat[a] ? kNormalMagnitudeMax : (s.quot[a] + 1) >> 1;
-    if (mag > static_cast<std::uint32_t>(kNormalMagnitudeMax)) mag = kNormalMagnitudeMax;
-    const std::int32_t v = static_cast<std::int32_t>(mag);
-    s.record.normal[a] = static_cast<std::int16_t>(s.diff[a] < 0 ? -v : v);
   }
-  s.record.length = s.length;
 }
+
+namespace {
+template <typename Slot, typename F, int... K>
+void each_stage(Slot& s, F&& f, std::integer_sequence<int, K...>) {
+  (f(std::integral_constant<int, K + 1>{}, s), ...);
+}
+}  // namespace
 
 Stage13Outcome VoxelInterpolator::back_end(std::uint64_t issue) {
   Stage13Outcome outcome;
@@ -245,22 +244,27 @@ Stage13Outcome VoxelInterpolator::back_end(std::uint64_t issue) {
   if (!s.cv.valid()) return outcome;  // nulled (or not stored) by the AG: no stage below acts
   // Stages 5..12: the multiplexor and the interpolation tree (the products of a lerp in its
   // first stage, the rounded sums in its second).
+  // (The stage registers of the tree are locals: nothing outside the tree reads them.)
   if (tree_works(s.cv)) {
-    route_octet(s.bank, s.cv.mux_select(), s.octet);  // 5: corner d from bank d xor m
-    for (std::size_t j = 0; j < 4; ++j) s.x[j] = (s.octet[2 * j + 1] - s.octet[2 * j]) * s.w[0];  // 6
-    for (std::size_t j = 0; j < 4; ++j) s.x[j] = lerp_sum(s.octet[2 * j], s.x[j]);                // 7
-    for (std::size_t i = 0; i < 2; ++i) s.y[i] = (s.x[2 * i + 1] - s.x[2 * i]) * s.w[1];          // 8
-    for (std::size_t i = 0; i < 2; ++i) s.y[i] = lerp_sum(s.x[2 * i], s.y[i]);                    // 9
-    s.z = (s.y[1] - s.y[0]) * s.w[2];                                                             // 10
-    s.z = lerp_sum(s.y[0], s.z);                                                                  // 11
-    s.value = static_cast<VoxelValue>(s.z);                                                       // 12
+    std::array<std::int32_t, 8> octet;
+    route_octet(s.bank, s.cv.mux_select(), octet);  // 5: corner d from bank d xor m
+    std::int32_t x[4], y[2], z;
+    for (std::size_t j = 0; j < 4; ++j) x[j] = (octet[2 * j + 1] - octet[2 * j]) * s.w[0];  // 6
+    for (std::size_t j = 0; j < 4; ++j) x[j] = lerp_sum(octet[2 * j], x[j]);               // 7
+    for (std::size_t i = 0; i < 2; ++i) y[i] = (x[2 * i + 1] - x[2 * i]) * s.w[1];         // 8
+    for (std::size_t i = 0; i < 2; ++i) y[i] = lerp_sum(x[2 * i], y[i]);                   // 9
+    z = (y[1] - y[0]) * s.w[2];                                                            // 10
+    z = lerp_sum(y[0], z);                                                                 // 11
+    s.value = static_cast<VoxelValue>(z);                                                  // 12
   }
   stage13(s, outcome);
   // Stages 14..29 the gradient unit, 30..38 the normalization unit (the record is complete when
   // it reaches stage 38).
   if (gradient_works(s.cv)) {
-    for (int k = 1; k <= kGradientStages; ++k) gradient_stage(k, s);
-    for (int k = 1; k <= kNormalizationStages; ++k) normalization_stage(k, s);
+    each_stage(s, [](auto k, Slot& x) { gradient_stage<decltype(k)::value>(x); },
+               std::make_integer_sequence<int, kGradientStages>{});
+    each_stage(s, [](auto k, Slot& x) { normalization_stage<decltype(k)::value>(x); },
+               std::make_integer_sequence<int, kNormalizationStages>{});
   }
   return outcome;
 }

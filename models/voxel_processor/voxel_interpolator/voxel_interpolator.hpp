@@ -93,10 +93,6 @@ class VoxelInterpolator : public sc_core::sc_module {
     std::array<std::uint16_t, 3> w{};  // interpolation weights
     VoxelValue store_value = 0;
     std::array<VoxelValue, kBankCount> bank{};  // R4: the bank value lines
-    std::array<std::int32_t, 8> octet{};        // after the multiplexor, corner dz.dy.dx
-    std::array<std::int32_t, 4> x{};            // x lerps: products, then values
-    std::array<std::int32_t, 2> y{};
-    std::int32_t z = 0;
     VoxelValue value = 0;
     ViRecord record;
     // gradient unit registers
@@ -114,8 +110,10 @@ class VoxelInterpolator : public sc_core::sc_module {
   Slot& slot(std::uint64_t t) { return slots_[t]; }
   const Slot& slot(std::uint64_t t) const { return slots_[t]; }
   void stage13(Slot& s, Stage13Outcome& outcome);
-  void gradient_stage(int k, Slot& s);       // k = 1..16
-  void normalization_stage(int k, Slot& s);  // k = 1..9
+  // The stages of the gradient unit (K = 1..16) and the normalization unit (K = 1..9); each is
+  // written without data-dependent branches, as the hardware has none.
+  template <int K> static void gradient_stage(Slot& s);
+  template <int K> static void normalization_stage(Slot& s);
   void end_record(Slot& s, std::uint8_t flags, VoxelValue value, bool stop, Stage13Outcome& outcome);
 
   Controller controller_;
