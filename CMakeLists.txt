@@ -67,7 +67,6 @@ target_compile_options(div2a_golden PRIVATE ${DIV2A_WARNINGS})
 # The SystemC voxel processor: three chips, R3, eight banks, ports P0/P1. It never links the
 # golden reference.
 add_library(div2a_voxel_processor
-  models/voxel_processor/controller.cpp
   models/voxel_processor/address_generator/address_generator.cpp
   models/voxel_processor/voxel_interpolator/voxel_interpolator.cpp
   models/voxel_processor/segment_interpolator/segment_interpolator.cpp
