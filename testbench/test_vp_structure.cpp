@@ -2,7 +2,10 @@
 // controller copies in lockstep (and a fault caught), the 27-bit control vector, the pins.
 #include <catch2/catch.hpp>
 
+#include <cmath>
+#include <map>
 #include <random>
+#include <string>
 
 #include "golden/addressing.hpp"
 #include "testbench/vp_harness.hpp"
@@ -90,7 +93,8 @@ TEST_CASE("an upset in one controller copy is caught by the lockstep check in it
 
 TEST_CASE("pin report: each chip's signal pins from its ports", "[vp][pins]") {
   vptest::fresh_simcontext();
-  vp::VoxelProcessor m("vp", params(256, 16, 1));  // 18 address lines for 256K-deep banks
+  vp::VoxelProcessor m("vp", params(256, 16, 1));  // 256K-deep banks: 18 address lines
+  REQUIRE(m.geometry().bank_depth == (1u << 18));
   const auto report = m.pin_report();
   REQUIRE(report.size() == 3);
   int all = 0;
@@ -102,9 +106,86 @@ TEST_CASE("pin report: each chip's signal pins from its ports", "[vp][pins]") {
     std::printf("[pins] %s: %d signal pins, %d with one power pair per 20 (paper: AG 244, VI 190, SI 148)\n",
                 c.chip.c_str(), c.signal_pins, c.signal_pins + 2 * ((c.signal_pins + 19) / 20));
   }
+  // From the paper's widths, not the model's constants: ports P0/P1 of 32 data and 8 address and
+  // control lines each (3.1), 12-bit values and 8-bit segments per bank (3.3), one carry per axis
+  // (3.5), clock and reset; 18 address lines, CS and two WEs per bank; one wire each for sync,
+  // stop, hold; seven for the AG's decisions; two for the VI's stage-13 outcome (docs/pins.md).
+  const int ports = 2 * (32 + 8), clock_reset = 2;
+  CHECK(report[0].signal_pins == ports + 8 * (18 + 3) + 7 + 1 + 3 + 1 + 1 + clock_reset);  // AG
+  CHECK(report[1].signal_pins == ports + 8 * 12 + 7 + 1 + 3 + 1 + 1 + 2 + clock_reset);    // VI
+  CHECK(report[2].signal_pins == ports + 8 * 8 + 7 + 1 + 1 + 2 + clock_reset);             // SI
   // The three chips together need more signal pins than the one-chip design of 3.2 (472):
   // the ports go to all three and the chips talk to each other.
   CHECK(all > 472);
+  // A smaller bank has fewer address lines: 128^3 at p 4 gives 2^16-word banks.
+  vptest::fresh_simcontext();
+  vp::VoxelProcessor small("small", params(128, 4, 1));
+  const int bits = static_cast<int>(std::log2(small.geometry().bank_depth));
+  CHECK(small.pin_report()[0].signal_pins == ports + 8 * (bits + 3) + 7 + 1 + 3 + 1 + 1 + clock_reset);
+}
+
+TEST_CASE("the chip-to-chip wires are ports: every input bound to another chip's output of its width", "[vp][pins]") {
+  vptest::fresh_simcontext();
+  vp::VoxelProcessor m("vp", params(256, 16, 1));
+  const auto net = m.netlist();
+  std::map<std::string, std::pair<std::string, int>> to;  // input -> (output, pins)
+  for (const auto& c : net) {
+    INFO(c.to);
+    CHECK_FALSE(c.from.empty());
+    CHECK(c.from.substr(0, c.from.find('.')) != c.to.substr(0, c.to.find('.')));  // between two chips
+    to[c.to] = {c.from, c.pins};
+  }
+  auto wire = [&](const std::string& input) -> std::pair<std::string, int> {
+    const auto it = to.find(input);
+    return it == to.end() ? std::pair<std::string, int>{"(missing)", -1} : it->second;
+  };
+  using W = std::pair<std::string, int>;
+  // The paper's wires and widths (3.5, 3.7): carries and the stop signal from the VI to the AG,
+  // the scheduler's synchronisation of the replicated controllers, the hold, the stage-13 outcome.
+  CHECK(wire("address_generator.carries_from_vi") == W{"voxel_interpolator.carries_to_ag", 3});
+  CHECK(wire("address_generator.stop_from_vi") == W{"voxel_interpolator.stop_to_ag", 1});
+  CHECK(wire("voxel_interpolator.sync_from_ag") == W{"address_generator.sync_to_vi_si", 1});
+  CHECK(wire("segment_interpolator.sync_from_ag") == W{"address_generator.sync_to_vi_si", 1});
+  CHECK(wire("address_generator.hold_from_vi") == W{"voxel_interpolator.hold_to_ag_si", 1});
+  CHECK(wire("segment_interpolator.hold_from_vi") == W{"voxel_interpolator.hold_to_ag_si", 1});
+  CHECK(wire("segment_interpolator.stage13_from_vi") == W{"voxel_interpolator.stage13_to_si", 2});
+  // Address and control to the banks through R3; the bank data to the VI (12 value lines) and
+  // the SI (8 segment lines) of each of the eight banks.
+  CHECK(wire("r3.d_from_ag") == W{"address_generator.command_to_r3", 8 * (18 + 3) + 7});
+  for (int b = 0; b < 8; ++b) {
+    const std::string bank = "bank" + std::to_string(b);
+    CHECK(wire(bank + ".command_from_r3") == W{"r3.q_to_banks", 18 + 3});
+    CHECK(wire("voxel_interpolator.value_from_bank" + std::to_string(b)) == W{bank + ".data_to_vi_si", 12});
+    CHECK(wire("segment_interpolator.segment_from_bank" + std::to_string(b)) == W{bank + ".data_to_vi_si", 8});
+    CHECK(wire(bank + ".store_value_from_vi").first == "voxel_interpolator.store_value_to_banks");
+    CHECK(wire(bank + ".store_segment_from_si").first == "segment_interpolator.store_segment_to_banks");
+  }
+  CHECK(wire("voxel_interpolator.decisions_from_ag") == W{"r3.q_to_banks", 7});
+  CHECK(wire("segment_interpolator.decisions_from_ag") == W{"r3.q_to_banks", 7});
+  // R3, five per bank, decisions and sync to VI and SI, the AG's three inputs, the SI's hold and outcome.
+  CHECK(net.size() == 1 + 8 * 5 + 2 + 2 + 3 + 1 + 1);
+}
+
+namespace {
+struct TestChip : vp::Chip {
+  vp::OutPort<int> out;
+  vp::InPort<int> in;
+  TestChip(sc_core::sc_module_name n, int out_pins, int in_pins)
+      : Chip(n), out(*this, "out", {{"lines", out_pins}}), in(*this, "in", {{"lines", in_pins}}) {}
+};
+}  // namespace
+
+TEST_CASE("binding a port checks the wire's width and its ends", "[vp][pins]") {
+  vptest::fresh_simcontext();
+  TestChip a("a", 3, 3), b("b", 2, 3);
+  CHECK_THROWS_WITH(a.in.bind(b.out), "a.in (3 pins) x 1 does not match b.out (2 pins)");
+  CHECK_THROWS_WITH(a.in.bind(a.out), "a.in: bound to its own chip's output");
+  CHECK_THROWS_WITH(b.in.bind(a.out, "wires"), "b.in: a.out has no pin group 'wires'");
+  CHECK_FALSE(b.in.bound());
+  b.in.bind(a.out, "lines");
+  a.out.write(42);
+  CHECK(b.in.read() == 42);
+  CHECK(b.in.driver() == &a.out);
 }
 
 TEST_CASE("loading by store_volume equals running every store through the stages", "[vp][load]") {

@@ -1,6 +1,5 @@
-// The wires between the chips and the memory banks, with their widths (paper 3.2, 3.7). The
-// cycle loop passes these structs from chip to chip; the pin report counts them; the VCD writer
-// records them when tracing.
+// What the wires between the chips and the memory banks carry, and their widths (paper 3.2,
+// 3.7). The chips' ports (ports.hpp) carry these values; the pin report counts the ports' pins.
 #pragma once
 
 #include <array>
@@ -36,18 +35,21 @@ inline void merge_ag_decisions(ControlVector& cv, const MemoryCommand& ag) {
   cv.set(ControlVector::kMuxSelect, ag.mux_select, 3);
 }
 
-// A chip's signal pins of one kind, for the pin report.
-struct PinGroup {
-  const char* name;
-  int count;
+// One bank's data lines: 12 value lines to the VI and 8 segment lines to the SI, driven by the
+// bank on a read (and by the VI and SI on a store, through their store ports).
+struct BankWord {
+  VoxelValue value = 0;
+  SegmentNumber segment = 0;
 };
 
-// The bank data bus: 12 value lines to the VI and 8 segment lines to the SI per bank, driven by
-// the banks on reads and by the VI (value) and SI (segment) on writes.
-struct BankData {
-  std::array<VoxelValue, kBankCount> value{};
-  std::array<SegmentNumber, kBankCount> segment{};
+// The VI's stage-13 decision for the SI's copy of the control vector (a registered wire).
+struct Stage13Outcome {
+  bool becomes_end = false;  // the access carries an end record (threshold exceeded, counter full)
+  bool squash = false;       // a superfluous point after a stop
 };
+
+// The VI's fraction adders' carries to the AG, one per axis (3.5).
+using Carries = std::array<std::uint8_t, 3>;
 
 // Signal widths for the pin report (paper 3.2: 17 address lines per bank for 128K words; a
 // 256K-deep bank needs 18; the model uses log2(bank depth)).

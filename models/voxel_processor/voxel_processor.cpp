@@ -42,13 +42,35 @@ VoxelProcessor::VoxelProcessor(sc_core::sc_module_name name, const VoxelProcesso
       ag_("address_generator", geometry_, params.processor),
       vi_("voxel_interpolator"),
       si_("segment_interpolator"),
-      r3_("r3", params.r3) {
-  for (int b = 0; b < kBankCount; ++b)
-  {
-    banks_.push_back(std::make_unique<SramBank>(("bank" + std::to_string(b)).c_str(), geometry_.bank_depth,
-                                                params.sram_access_ns));
+      r3_("r3", params.r3, ag_.commandOut.groups()) {
+  for (int b = 0; b < kBankCount; ++b) {
+    banks_.push_back(std::make_unique<SramBank>(("bank" + std::to_string(b)).c_str(), b, geometry_.bank_depth,
+                                                geometry_.address_bits, params.sram_access_ns));
     bank_[static_cast<std::size_t>(b)] = banks_.back().get();
   }
+  // The wires of figure 3.1 (and 3.7, 3.8): AG -> R3 -> banks; banks <-> VI (value lines) and SI
+  // (segment lines); the AG's decisions and sync to the VI and SI; the VI's carries, stop and
+  // hold to the AG (the hold also to the SI); the VI's stage-13 outcome to the SI.
+  r3_.d.bind(ag_.commandOut);
+  for (std::size_t b = 0; b < kBankCount; ++b) {
+    SramBank& bank = *bank_[b];
+    bank.commandIn.bind(r3_.q, "bank address, CS, WE value, WE segment (x8)", kBankCount);
+    bank.storeValueIn.bind(vi_.storeValueOut);
+    bank.storeSegmentIn.bind(si_.storeSegmentOut);
+    vi_.bankValueIn[b].bind(bank.dataOut, "value lines");
+    si_.bankSegmentIn[b].bind(bank.dataOut, "segment lines");
+  }
+  vi_.decisionsIn.bind(r3_.q, "stage-2/3 decisions to VI and SI");
+  si_.decisionsIn.bind(r3_.q, "stage-2/3 decisions to VI and SI");
+  vi_.syncIn.bind(ag_.syncOut);
+  si_.syncIn.bind(ag_.syncOut);
+  ag_.carriesIn.bind(vi_.carriesOut);
+  ag_.stopIn.bind(vi_.stopOut);
+  ag_.holdIn.bind(vi_.holdOut);
+  si_.holdIn.bind(vi_.holdOut);
+  si_.stage13In.bind(vi_.stage13Out);
+  for (const Connection& c : netlist())
+    if (c.from.empty()) throw std::logic_error(std::string(this->name()) + ": " + c.to + " is not bound");
   ag_.set_fifo_depth(params.instruction_fifo_depth);
   vi_.set_fifo_depths(params.instruction_fifo_depth, params.result_fifo_depth);
   si_.set_fifo_depths(params.instruction_fifo_depth, params.result_fifo_depth);
@@ -142,7 +164,7 @@ std::uint64_t VoxelProcessor::finish_tracing() {
   return bytes;
 }
 
-void VoxelProcessor::trace_cycle(bool hold, bool sync_stop, bool vi_stop, const std::array<std::uint8_t, 3>& carries) {
+void VoxelProcessor::trace_cycle(bool hold, bool sync_stop, bool vi_stop, const Carries& carries) {
   TraceState& s = *trace_;
   const std::uint64_t c = cycle_ - 1;  // the cycle just simulated
   if (c < s.first || c > s.last) return;
@@ -315,11 +337,15 @@ void VoxelProcessor::step() {
   ++cycle_;
   ++stats_.instruction_fifo_fill[static_cast<std::size_t>(ag_.fifo_count())];
   ++stats_.result_fifo_fill[static_cast<std::size_t>(vi_.result_count())];
-  if (vi_.hold(t_) || (cycle_ > stuck_fifo_at_ && vi_.record_waiting(t_))) {  // the result FIFO takes no record: every stage holds (docs)
+  vi_.drive_hold(t_, cycle_ > stuck_fifo_at_);
+  if (ag_.holdIn.read()) {  // the result FIFO takes no record: every stage holds (docs)
     ++stats_.result_fifo_full;
     if (lockstep_check_) check_lockstep(IssueDecision{}, IssueDecision{}, IssueDecision{});
 #ifndef DIV2A_NO_TRACING  // a build without waveforms: no test per cycle
-    if (trace_) trace_cycle(true, false, vi_.stop_out(t_), {0, 0, 0});
+    if (trace_) {
+      vi_.drive_stop(t_);
+      trace_cycle(true, false, vi_.stopOut.read(), {0, 0, 0});
+    }
 #endif
     return;
   }
@@ -333,19 +359,18 @@ void VoxelProcessor::step() {
   // cycles before. (docs/scheduler.md; the tests compare every record and cycle with the paper's
   // formulas and the golden reference.)
   const std::uint64_t t = t_;
-  const bool sync_stop = ag_.sync_stop(t);
-  const bool vi_stop = vi_.stop_out(t);
+  ag_.drive_sync(t);
+  vi_.drive_stop(t);
   if (vi_.write_result(t)) {  // stage 38
     si_.write_result(t);
     ++stats_.records;
     if (events_) trace_record(vi_.result_tail().flags);
   }
-  std::array<std::uint8_t, 3> carries{};
   const bool in_instruction = ag_.controller().state().busy;
   const bool waiting = ag_.fifo_count() > 0;
-  const IssueDecision dv = vi_.stage1(t, sync_stop, carries);
-  const IssueDecision da = ag_.stage1(t, sync_stop, carries);
-  const IssueDecision ds = si_.stage1(t, sync_stop);
+  const IssueDecision dv = vi_.stage1(t);  // drives the carries the AG's stage 1 adds
+  const IssueDecision da = ag_.stage1(t);
+  const IssueDecision ds = si_.stage1(t);
   if (lockstep_check_) check_lockstep(da, dv, ds);
 #ifndef DIV2A_NO_TRACING
   TraceState::Snapshot* snap = trace_ ? &trace_->snap[slot_of(t)] : nullptr;
@@ -357,30 +382,26 @@ void VoxelProcessor::step() {
     if (snap) snap->ag[0] = ag_.cv_of(t).bits();
     ag_.stage2(t);
     if (snap) snap->ag[1] = ag_.cv_of(t).bits();
-    ag_.stage3(t, r3_.d());
+    ag_.stage3(t);
     if (snap) snap->ag[2] = ag_.cv_of(t).bits();
-    r3_.clock();
-    const MemoryCommand& cmd = r3_.q();  // stage 4: R3 drives the banks
+    r3_.clock();  // stage 4: R3 drives the banks
+    const MemoryCommand& cmd = r3_.q.read();
     if (snap) snap->r3 = cmd;
-    BankData data;
-    if (cmd.we_value | cmd.we_segment) {  // a store: the VI and SI drive the data lines
-      const VoxelValue wv = vi_.store_value(t);
-      const SegmentNumber ws = si_.store_segment(t);
-      for (std::size_t b = 0; b < kBankCount; ++b)
-        bank_[b]->access(cmd.address[b], (cmd.cs >> b) & 1, (cmd.we_value >> b) & 1, (cmd.we_segment >> b) & 1, wv,
-                         ws, data.value[b], data.segment[b]);
-    } else if (cmd.cs) {  // a read: every selected bank drives its data lines, the others nothing
-      for (std::size_t b = 0; b < kBankCount; ++b)
-        bank_[b]->read(cmd.address[b], (cmd.cs >> b) & 1, data.value[b], data.segment[b]);
+    if (cmd.cs) {
+      vi_.drive_store(t);
+      si_.drive_store(t);
+      for (SramBank* bank : bank_) bank->cycle();
+    } else {  // no bank selected: the data lines carry nothing
+      for (SramBank* bank : bank_) bank->dataOut.write(BankWord{});
     }
-    vi_.memory_input(t, cmd, data);
-    si_.memory_input(t, cmd, data);
+    vi_.memory_input(t);
+    si_.memory_input(t);
     if (snap) {
       snap->vi = vi_.cv_of(t).bits();
       snap->si = si_.cv_of(t).bits();
     }
-    const Stage13Outcome outcome = vi_.back_end(t);
-    si_.back_end(t, outcome);
+    vi_.back_end(t);  // drives the stage-13 outcome the SI takes at stage 14
+    si_.back_end(t);
   }
   if (da.cv.valid()) {
     ++stats_.issuing;
@@ -399,10 +420,10 @@ void VoxelProcessor::step() {
   } else {
     ++stats_.instruction_fifo_empty;
   }
-  ag_.clock_stop_input(vi_stop);
+  ag_.clock_stop_input();
   ++t_;
 #ifndef DIV2A_NO_TRACING
-  if (trace_) trace_cycle(false, sync_stop, vi_stop, carries);
+  if (trace_) trace_cycle(false, ag_.syncOut.read(), vi_.stopOut.read(), vi_.carriesOut.read());
 #endif
 }
 
@@ -426,18 +447,29 @@ void VoxelProcessor::check_lockstep(const IssueDecision& a, const IssueDecision&
 
 std::vector<VoxelProcessor::ChipPins> VoxelProcessor::pin_report() const {
   std::vector<ChipPins> out;
-  auto add = [&](const std::string& chip, const auto& groups) {
-    ChipPins c;
-    c.chip = chip;
-    for (const auto& g : groups) {
-      c.groups.emplace_back(g.name, g.count);
-      c.signal_pins += g.count;
-    }
-    out.push_back(c);
+  auto add = [&](const std::string& chip, const Chip& c) {
+    ChipPins p;
+    p.chip = chip;
+    for (const PinGroup& g : c.pins()) p.groups.emplace_back(g.name, g.count);
+    p.signal_pins = c.signal_pins();
+    out.push_back(p);
   };
-  add("address generator", ag_.pins());
-  add("voxel interpolator", vi_.pins());
-  add("segment interpolator", si_.pins());
+  add("address generator", ag_);
+  add("voxel interpolator", vi_);
+  add("segment interpolator", si_);
+  return out;
+}
+
+std::vector<VoxelProcessor::Connection> VoxelProcessor::netlist() const {
+  std::vector<const Chip*> chips = {&ag_, &vi_, &si_, &r3_};
+  for (const SramBank* b : bank_) chips.push_back(b);
+  std::vector<Connection> out;
+  for (const Chip* c : chips)
+    for (const PortBase* p : c->ports()) {
+      if (p->is_output()) continue;
+      const PortBase* from = p->driver();
+      out.push_back(Connection{from ? from->path() : std::string(), p->path(), p->pins()});
+    }
   return out;
 }
 
@@ -632,7 +664,7 @@ void VoxelProcessor::write_register(std::uint32_t address, std::uint32_t data, s
           step();
           delay += period;
         }
-        held_waiting = vi_.hold(t_) ? held_waiting + 1 : 0;
+        held_waiting = ag_.holdIn.read() ? held_waiting + 1 : 0;  // the last cycle held
         if (held_waiting > kWriteWaitLimit) {
           sticky_ |= kStickyOverflow;
           ok = false;

@@ -2,8 +2,10 @@
 // processor interface (ports P0 and P1 as TLM-2.0 target sockets), wired together.
 //
 // Speed: the pipeline advances in its own cycle loop (step()), lazily up to the time of each port
-// access, instead of a SystemC process per cycle; the chips exchange plain wire structs within a
-// cycle. The results and cycles are those of the clocked hardware; only wall time differs.
+// access, instead of a SystemC process per cycle; the chips talk through their ports (ports.hpp),
+// plain values bound at elaboration, and each access passes its stages in the cycle it enters
+// stage 1 (step() says why that is exact). The results and cycles are those of the clocked
+// hardware; only wall time differs.
 #pragma once
 
 #include <array>
@@ -169,6 +171,13 @@ class VoxelProcessor : public sc_core::sc_module {
     int signal_pins = 0;
   };
   std::vector<ChipPins> pin_report() const;
+  // Every wire: the output that drives it (chip.port), the input it reaches, and the input's
+  // pins (a bank takes an eighth of the AG's address lines; the VI and SI the decisions).
+  struct Connection {
+    std::string from, to;
+    int pins = 0;
+  };
+  std::vector<Connection> netlist() const;
 
  private:
   void b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
@@ -176,7 +185,7 @@ class VoxelProcessor : public sc_core::sc_module {
   void skip_idle_cycles(std::uint64_t n);
   void check_lockstep(const IssueDecision& a, const IssueDecision& v, const IssueDecision& s);
   struct TraceState;
-  void trace_cycle(bool hold, bool sync_stop, bool vi_stop, const std::array<std::uint8_t, 3>& carries);
+  void trace_cycle(bool hold, bool sync_stop, bool vi_stop, const Carries& carries);
   std::uint32_t read_register(std::uint32_t address);
   void write_register(std::uint32_t address, std::uint32_t data, sc_core::sc_time& delay, bool& ok);
 

@@ -13,7 +13,18 @@ int mask_bit(int offset) { return 1 << (offset + 1); }
 }  // namespace
 
 AddressGenerator::AddressGenerator(sc_core::sc_module_name name, const Geometry& geometry, int processor)
-    : sc_core::sc_module(name), geometry_(geometry), processor_(processor) {
+    : Chip(name),
+      commandOut(*this, "command_to_r3",
+                 {{"bank address, CS, WE value, WE segment (x8)", kBankCount * (geometry.address_bits + 3)},
+                  {"stage-2/3 decisions to VI and SI", kAgDecisionPins}}),
+      syncOut(*this, "sync_to_vi_si", {{"controller sync to VI and SI", kSyncPins}}),
+      carriesIn(*this, "carries_from_vi", {{"carries from the VI", kCarryPins}}),
+      stopIn(*this, "stop_from_vi", {{"stop from the VI", kStopPins}}),
+      holdIn(*this, "hold_from_vi", {{"hold from the VI", kHoldPins}}),
+      geometry_(geometry),
+      processor_(processor) {
+  external_pins("ports P0/P1 (data, address and control)", 2 * (kPortDataPins + kPortControlPins));
+  external_pins("clock, reset", 2);
   shift_sclen_ = log2i(geometry_.sclen);
   shift_n_ = log2i(geometry_.subcubes_per_axis);
   shift_p_ = log2i(geometry_.p);
@@ -67,19 +78,6 @@ AddressGenerator::AddressGenerator(sc_core::sc_module_name name, const Geometry&
       if (((s % geometry_.p) + geometry_.p) % geometry_.p == res)
         sum_mask_of_residue_[static_cast<std::size_t>(res)] |= static_cast<std::uint8_t>(1 << (s + 3));
 }
-
-std::vector<PinGroup> AddressGenerator::pins() const {
-  const int per_bank = geometry_.address_bits + 3;  // address, CS, WE value, WE segment
-  return {{"ports P0/P1 (data, address and control)", 2 * (kPortDataPins + kPortControlPins)},
-          {"bank address, CS, WE value, WE segment (x8)", kBankCount * per_bank},
-          {"carries from the VI", kCarryPins},
-          {"stop from the VI", kStopPins},
-          {"controller sync to VI and SI", kSyncPins},
-          {"hold from the VI", kHoldPins},
-          {"stage-2/3 decisions to VI and SI", kAgDecisionPins},
-          {"clock, reset", 2}};
-}
-
 
 AddressGenerator::AxisClass AddressGenerator::compute_class(std::int32_t c) const {
   const int n = geometry_.subcubes_per_axis, sclen = geometry_.sclen;
@@ -143,8 +141,9 @@ bool AddressGenerator::sync_stop(std::uint64_t t) const {
   return false;
 }
 
-IssueDecision AddressGenerator::stage1(std::uint64_t t, bool stop, const std::array<std::uint8_t, 3>& carries) {
-  const IssueDecision d = read_out(controller_, fifo_, stop, current_);
+IssueDecision AddressGenerator::stage1(std::uint64_t t) {
+  const IssueDecision d = read_out(controller_, fifo_, syncOut.read(), current_);
+  const Carries& carries = carriesIn.read();
   Slot& s = slot(t);
   s.cv = d.cv;
   s.out_of_subcube = false;
@@ -221,7 +220,8 @@ void AddressGenerator::stage2(std::uint64_t issue) {
   s.cv.set_flag(ControlVector::kError, error);
 }
 
-void AddressGenerator::stage3(std::uint64_t issue, MemoryCommand& cmd) {
+void AddressGenerator::stage3(std::uint64_t issue) {
+  MemoryCommand& cmd = commandOut.drive();
   cmd.cs = cmd.we_value = cmd.we_segment = 0;
   cmd.valid = cmd.error = cmd.gradient_error = cmd.end_of_segment = false;
   cmd.mux_select = 0;

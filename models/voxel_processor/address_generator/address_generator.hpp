@@ -17,6 +17,7 @@
 #include "voxel_processor/chip_wires.hpp"
 #include "voxel_processor/controller.hpp"
 #include "voxel_processor/pipeline.hpp"
+#include "voxel_processor/ports.hpp"
 #include "voxel_processor/ring_fifo.hpp"
 
 namespace div2a::vp {
@@ -29,9 +30,19 @@ struct AgOperands {
   std::array<std::int32_t, 3> inc_int{};    // integer part of the increment
 };
 
-class AddressGenerator : public sc_core::sc_module {
+class AddressGenerator : public Chip {
  public:
   AddressGenerator(sc_core::sc_module_name name, const Geometry& geometry, int processor);
+
+  // Pins (the wires' widths are in chip_wires.hpp). To R3 and through it to the banks: the
+  // stage-3 outputs (addresses, chip selects, write enables) and the decisions the VI's and SI's
+  // copies of the control vector take at stage 5. From the VI: the carries of its fraction
+  // adders, its stop signal and the hold. To the VI and SI: the controller synchronisation.
+  OutPort<MemoryCommand> commandOut;
+  OutPort<bool> syncOut;
+  InPort<Carries> carriesIn;
+  InPort<bool> stopIn;
+  InPort<bool> holdIn;
 
   // Instruction FIFO copy (the interface is distributed over the three chips, 3.2).
   bool fifo_full() const { return fifo_.full(); }
@@ -39,17 +50,20 @@ class AddressGenerator : public sc_core::sc_module {
   void set_fifo_depth(int instructions) { fifo_.set_capacity(instructions); }
   void push(const AgOperands& op) { fifo_.push(op); }
 
-  // The scheduler's synchronisation wire in pipeline cycle t, from registers only: the stage-2
-  // register's out-of-subcube bit of the active ray, or the VI's stop (registered at the input).
-  bool sync_stop(std::uint64_t t) const;
-  // Stage 1 in pipeline cycle t: the access that enters the pipeline (slot t).
-  IssueDecision stage1(std::uint64_t t, bool sync_stop, const std::array<std::uint8_t, 3>& carries);
+  // Drives the scheduler's synchronisation wire for pipeline cycle t, from registers only: the
+  // stage-2 register's out-of-subcube bit of the active ray, or the VI's stop (registered at the
+  // input).
+  void drive_sync(std::uint64_t t) { syncOut.write(sync_stop(t)); }
+  // Stage 1 in pipeline cycle t: the access that enters the pipeline (slot t), with the carries
+  // the VI drives in the same cycle.
+  IssueDecision stage1(std::uint64_t t);
   // Stages 2 and 3 of the access that entered stage 1 in pipeline cycle `issue` (it is there in
-  // cycles issue + 1 and issue + 2; see VoxelProcessor::step for why one pass per access is exact).
+  // cycles issue + 1 and issue + 2; see VoxelProcessor::step for why one pass per access is
+  // exact). Stage 3 drives commandOut.
   void stage2(std::uint64_t issue);
-  void stage3(std::uint64_t issue, MemoryCommand& r3_inputs);
+  void stage3(std::uint64_t issue);
   ControlVector cv_of(std::uint64_t issue) const { return slots_[issue].cv; }
-  void clock_stop_input(bool vi_stop) { stop_in_ = vi_stop; }  // the AG's input register
+  void clock_stop_input() { stop_in_ = stopIn.read(); }  // the AG's input register, end of cycle
 
   Controller& controller() { return controller_; }
   const Controller& controller() const { return controller_; }
@@ -82,9 +96,9 @@ class AddressGenerator : public sc_core::sc_module {
     segment_ended_ = gradient_error_acc_ = stop_in_ = false;
   }
 
-  std::vector<PinGroup> pins() const;
 
  private:
+  bool sync_stop(std::uint64_t t) const;
   struct AxisClass {
     std::int16_t t = 0;    // subcube coordinate along the axis
     std::int16_t ls = 0;   // local supervoxel coordinate

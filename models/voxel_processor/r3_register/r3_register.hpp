@@ -5,28 +5,32 @@
 // clock period (the timing model), which is why it is a parameter here.
 #pragma once
 
-#include <utility>
+#include <vector>
 
 #include <systemc>
 
 #include "voxel_processor/chip_wires.hpp"
+#include "voxel_processor/ports.hpp"
 
 namespace div2a::vp {
 
 enum class R3Placement { InsideAddressGenerator /* figure 3.7 */, External /* figure 3.8 */ };
 
-class R3Register : public sc_core::sc_module {
+class R3Register : public Chip {
  public:
-  R3Register(sc_core::sc_module_name name, R3Placement placement)
-      : sc_core::sc_module(name), placement_(placement) {}
-  MemoryCommand& d() { return d_; }               // stage 3 drives R3's inputs
-  void clock() { std::swap(d_, q_); }              // end of stage 3 (d is rewritten every cycle)
-  const MemoryCommand& q() const { return q_; }   // drives the banks in stage 4
+  // The AG's stage-3 outputs in, the same lines out to the banks (and the decisions to the VI and
+  // SI). R3's own pins are not in the chips' pin report: with R3 outside (3.8) the AG drives
+  // R3's inputs, with R3 inside (3.7) the banks directly, over the same number of pins.
+  InPort<MemoryCommand> d;
+  OutPort<MemoryCommand> q;
+
+  R3Register(sc_core::sc_module_name name, R3Placement placement, const std::vector<PinGroup>& lines)
+      : Chip(name), d(*this, "d_from_ag", lines), q(*this, "q_to_banks", lines), placement_(placement) {}
+  void clock() { q.write(d.read()); }  // end of stage 3: the access's command for stage 4
   R3Placement placement() const { return placement_; }
 
  private:
   R3Placement placement_;
-  MemoryCommand d_{}, q_{};
 };
 
 }  // namespace div2a::vp

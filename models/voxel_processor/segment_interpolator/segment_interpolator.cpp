@@ -1,25 +1,37 @@
 #include "voxel_processor/segment_interpolator/segment_interpolator.hpp"
 
+#include <utility>
+
 #include "voxel_processor/multiplexor.hpp"
 
 namespace div2a::vp {
 
-SegmentInterpolator::SegmentInterpolator(sc_core::sc_module_name name) : sc_core::sc_module(name) {}
+namespace {
+template <typename Port, std::size_t... B, typename Make>
+std::array<Port, sizeof...(B)> per_bank(Make&& make, std::index_sequence<B...>) {
+  return {{make(B)...}};
+}
+}  // namespace
 
-std::vector<PinGroup> SegmentInterpolator::pins() const {
-  return {{"ports P0/P1 (data, address and control)", 2 * (kPortDataPins + kPortControlPins)},
-          {"bank segment lines (x8)", kBankCount * kSegmentPins},
-          {"controller sync from the AG", kSyncPins},
-          {"hold from the VI", kHoldPins},
-          {"stage-2/3 decisions from the AG", kAgDecisionPins},
-          {"stage-13 outcome from the VI", kStage13Pins},
-          {"clock, reset", 2}};
+SegmentInterpolator::SegmentInterpolator(sc_core::sc_module_name name)
+    : Chip(name),
+      bankSegmentIn(per_bank<InPort<BankWord>>(
+          [this](std::size_t b) {
+            return InPort<BankWord>(*this, "segment_from_bank" + std::to_string(b),
+                                    {{"bank segment lines (x8)", kSegmentPins}});
+          },
+          std::make_index_sequence<kBankCount>{})),
+      storeSegmentOut(*this, "store_segment_to_banks", {}),  // the bank segment lines, driven for a store
+      decisionsIn(*this, "decisions_from_ag", {{"stage-2/3 decisions from the AG", kAgDecisionPins}}),
+      syncIn(*this, "sync_from_ag", {{"controller sync from the AG", kSyncPins}}),
+      holdIn(*this, "hold_from_vi", {{"hold from the VI", kHoldPins}}),
+      stage13In(*this, "stage13_from_vi", {{"stage-13 outcome from the VI", kStage13Pins}}) {
+  external_pins("ports P0/P1 (data, address and control)", 2 * (kPortDataPins + kPortControlPins));
+  external_pins("clock, reset", 2);
 }
 
-
-
-IssueDecision SegmentInterpolator::stage1(std::uint64_t t, bool sync_stop) {
-  const IssueDecision d = read_out(controller_, fifo_, sync_stop, current_);
+IssueDecision SegmentInterpolator::stage1(std::uint64_t t) {
+  const IssueDecision d = read_out(controller_, fifo_, syncIn.read(), current_);
   Slot& s = slot(t);
   s.cv = d.cv;
   if (!d.cv.valid()) return d;
@@ -37,11 +49,11 @@ IssueDecision SegmentInterpolator::stage1(std::uint64_t t, bool sync_stop) {
   return d;
 }
 
-void SegmentInterpolator::memory_input(std::uint64_t issue, const MemoryCommand& ag, const BankData& data) {
+void SegmentInterpolator::memory_input(std::uint64_t issue) {
   Slot& s = slot(issue);
   if (!s.cv.valid()) return;
-  merge_ag_decisions(s.cv, ag);
-  s.bank = data.segment;
+  merge_ag_decisions(s.cv, decisionsIn.read());
+  for (std::size_t b = 0; b < kBankCount; ++b) s.bank[b] = bankSegmentIn[b].read().segment;
 }
 
 void SegmentInterpolator::stage_lut(Slot& s) {
@@ -79,7 +91,8 @@ bool SegmentInterpolator::write_result(std::uint64_t t) {
   return true;
 }
 
-void SegmentInterpolator::back_end(std::uint64_t issue, const Stage13Outcome& vi_outcome) {
+void SegmentInterpolator::back_end(std::uint64_t issue) {
+  const Stage13Outcome& vi_outcome = stage13In.read();
   Slot& s = slot(issue);
   if (!s.cv.valid()) return;
   s.octet = route_octet(s.bank, s.cv.mux_select());  // 5: corner d from bank d xor m

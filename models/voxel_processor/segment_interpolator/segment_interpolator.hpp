@@ -14,6 +14,7 @@
 #include "voxel_processor/chip_wires.hpp"
 #include "voxel_processor/controller.hpp"
 #include "voxel_processor/pipeline.hpp"
+#include "voxel_processor/ports.hpp"
 #include "voxel_processor/ring_fifo.hpp"
 #include "voxel_processor/voxel_interpolator/voxel_interpolator.hpp"
 
@@ -33,9 +34,19 @@ struct SiRecord {
   LutEntry lut;
 };
 
-class SegmentInterpolator : public sc_core::sc_module {
+class SegmentInterpolator : public Chip {
  public:
   explicit SegmentInterpolator(sc_core::sc_module_name name);
+
+  // Pins. From the banks: each bank's 8 segment lines (driven by the SI on a store, through
+  // storeSegmentOut). From the AG (through R3): the stage-2/3 decisions and the controller
+  // synchronisation. From the VI: the hold and the stage-13 outcome.
+  std::array<InPort<BankWord>, kBankCount> bankSegmentIn;
+  OutPort<SegmentNumber> storeSegmentOut;
+  InPort<MemoryCommand> decisionsIn;
+  InPort<bool> syncIn;
+  InPort<bool> holdIn;
+  InPort<Stage13Outcome> stage13In;
 
   bool fifo_full() const { return fifo_.full(); }
   void push(const SiOperands& op) { fifo_.push(op); }
@@ -45,13 +56,14 @@ class SegmentInterpolator : public sc_core::sc_module {
   }
 
   // In pipeline cycle t.
-  IssueDecision stage1(std::uint64_t t, bool sync_stop);
+  IssueDecision stage1(std::uint64_t t);
   bool write_result(std::uint64_t t);  // stage 38, in step with the VI's
-  // The access that entered stage 1 in pipeline cycle `issue`: its input register (stage 4 -> 5),
-  // stages 5..7 and, at stage 14, the VI's stage-13 outcome (a registered wire).
-  void memory_input(std::uint64_t issue, const MemoryCommand& ag, const BankData& data);
-  void back_end(std::uint64_t issue, const Stage13Outcome& vi_outcome);
-  SegmentNumber store_segment(std::uint64_t issue) const { return slot(issue).store_segment; }
+  // The access that entered stage 1 in pipeline cycle `issue`: storeSegmentOut for the banks
+  // (stage 4), its input register (stage 4 -> 5), stages 5..7 and, at stage 14, the VI's stage-13
+  // outcome (a registered wire).
+  void drive_store(std::uint64_t issue) { storeSegmentOut.write(slot(issue).store_segment); }
+  void memory_input(std::uint64_t issue);
+  void back_end(std::uint64_t issue);
   ControlVector cv_of(std::uint64_t issue) const { return slots_[issue].cv; }
 
   int result_count() const { return results_.size(); }
@@ -64,8 +76,6 @@ class SegmentInterpolator : public sc_core::sc_module {
   Controller& controller() { return controller_; }
   const Controller& controller() const { return controller_; }
   const std::array<LutEntry, kSegmentCount>& lut() const { return lut_; }
-
-  std::vector<PinGroup> pins() const;
 
  private:
   struct Slot {

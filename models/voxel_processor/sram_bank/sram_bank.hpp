@@ -9,13 +9,45 @@
 #include <systemc>
 
 #include "common/formats.hpp"
+#include "voxel_processor/chip_wires.hpp"
+#include "voxel_processor/ports.hpp"
 
 namespace div2a::vp {
 
-class SramBank : public sc_core::sc_module {
+class SramBank : public Chip {
  public:
-  SramBank(sc_core::sc_module_name name, std::uint32_t depth, double access_time_ns)
-      : sc_core::sc_module(name), word_(depth, 0), depth_(depth), access_time_ns_(access_time_ns) {}
+  // Pins: its address, chip select and write enables from R3 (lane `index` of the command), the
+  // data lines (value to the VI, segment to the SI), and the data the VI and SI drive for a
+  // store (the same lines, in the other direction).
+  InPort<MemoryCommand> commandIn;
+  InPort<VoxelValue> storeValueIn;
+  InPort<SegmentNumber> storeSegmentIn;
+  OutPort<BankWord> dataOut;
+
+  SramBank(sc_core::sc_module_name name, int index, std::uint32_t depth, int address_bits, double access_time_ns)
+      : Chip(name),
+        commandIn(*this, "command_from_r3", {{"address, CS, WE value, WE segment", address_bits + 3}}),
+        storeValueIn(*this, "store_value_from_vi", {}),
+        storeSegmentIn(*this, "store_segment_from_si", {}),
+        dataOut(*this, "data_to_vi_si", {{"value lines", kValueBits}, {"segment lines", kSegmentBits}}),
+        index_(static_cast<std::size_t>(index)),
+        word_(depth, 0),
+        depth_(depth),
+        access_time_ns_(access_time_ns) {}
+
+  // Stage 4 for one access: what the bank's pins say. A read drives the data lines (zero when
+  // deselected), a write takes the store data from the VI and SI.
+  void cycle() {
+    const MemoryCommand& c = commandIn.read();
+    const bool cs = (c.cs >> index_) & 1;
+    const bool wv = (c.we_value >> index_) & 1, ws = (c.we_segment >> index_) & 1;
+    BankWord& out = dataOut.drive();
+    if (wv | ws) {
+      access(c.address[index_], cs, wv, ws, storeValueIn.read(), storeSegmentIn.read(), out.value, out.segment);
+      return;
+    }
+    read(c.address[index_], cs, out.value, out.segment);
+  }
 
   // One access cycle. A deselected bank drives nothing: the data lines read as zero.
   void access(std::uint32_t address, bool cs, bool we_value, bool we_segment, VoxelValue wvalue,
@@ -57,6 +89,7 @@ class SramBank : public sc_core::sc_module {
   static constexpr std::uint32_t kValueMask = (1u << kValueBits) - 1;
   static VoxelValue value_of(std::uint32_t w) { return static_cast<VoxelValue>(w & kValueMask); }
   static SegmentNumber segment_of(std::uint32_t w) { return static_cast<SegmentNumber>(w >> kValueBits); }
+  std::size_t index_;
   std::vector<std::uint32_t> word_;
   std::uint32_t depth_;
   double access_time_ns_;

@@ -21,21 +21,30 @@ bool gradient_works(const ControlVector& cv) {
 std::int32_t lerp_sum(std::int32_t a, std::int32_t product) { return a + ((product + kLerpRound) >> kWeightBits); }
 }  // namespace
 
-VoxelInterpolator::VoxelInterpolator(sc_core::sc_module_name name) : sc_core::sc_module(name) {}
-
-std::vector<PinGroup> VoxelInterpolator::pins() const {
-  return {{"ports P0/P1 (data, address and control)", 2 * (kPortDataPins + kPortControlPins)},
-          {"bank value lines (x8)", kBankCount * kValuePins},
-          {"carries to the AG", kCarryPins},
-          {"stop to the AG", kStopPins},
-          {"controller sync from the AG", kSyncPins},
-          {"hold to the AG and SI", kHoldPins},
-          {"stage-2/3 decisions from the AG", kAgDecisionPins},
-          {"stage-13 outcome to the SI", kStage13Pins},
-          {"clock, reset", 2}};
+namespace {
+template <typename Port, std::size_t... B, typename Make>
+std::array<Port, sizeof...(B)> per_bank(Make&& make, std::index_sequence<B...>) {
+  return {{make(B)...}};
 }
+}  // namespace
 
-
+VoxelInterpolator::VoxelInterpolator(sc_core::sc_module_name name)
+    : Chip(name),
+      bankValueIn(per_bank<InPort<BankWord>>(
+          [this](std::size_t b) {
+            return InPort<BankWord>(*this, "value_from_bank" + std::to_string(b), {{"bank value lines (x8)", kValuePins}});
+          },
+          std::make_index_sequence<kBankCount>{})),
+      storeValueOut(*this, "store_value_to_banks", {}),  // the bank value lines, driven for a store
+      decisionsIn(*this, "decisions_from_ag", {{"stage-2/3 decisions from the AG", kAgDecisionPins}}),
+      syncIn(*this, "sync_from_ag", {{"controller sync from the AG", kSyncPins}}),
+      carriesOut(*this, "carries_to_ag", {{"carries to the AG", kCarryPins}}),
+      stopOut(*this, "stop_to_ag", {{"stop to the AG", kStopPins}}),
+      holdOut(*this, "hold_to_ag_si", {{"hold to the AG and SI", kHoldPins}}),
+      stage13Out(*this, "stage13_to_si", {{"stage-13 outcome to the SI", kStage13Pins}}) {
+  external_pins("ports P0/P1 (data, address and control)", 2 * (kPortDataPins + kPortControlPins));
+  external_pins("clock, reset", 2);
+}
 
 bool VoxelInterpolator::record_waiting(std::uint64_t t) const {
   if (t < kStageFifoWrite - kStageIssue) return false;
@@ -55,9 +64,10 @@ bool VoxelInterpolator::stop_out(std::uint64_t t) const {
   return s.cv.valid() && s.stop;              // (an idle skip leaves a zero vector)
 }
 
-IssueDecision VoxelInterpolator::stage1(std::uint64_t t, bool sync_stop, std::array<std::uint8_t, 3>& carries) {
+IssueDecision VoxelInterpolator::stage1(std::uint64_t t) {
+  Carries& carries = carriesOut.drive();
   carries = {0, 0, 0};
-  const IssueDecision d = read_out(controller_, fifo_, sync_stop, current_);
+  const IssueDecision d = read_out(controller_, fifo_, syncIn.read(), current_);
   Slot& s = slot(t);
   s.cv = d.cv;
   s.stop = false;
@@ -71,12 +81,12 @@ IssueDecision VoxelInterpolator::stage1(std::uint64_t t, bool sync_stop, std::ar
   return d;
 }
 
-void VoxelInterpolator::memory_input(std::uint64_t issue, const MemoryCommand& ag, const BankData& data) {
+void VoxelInterpolator::memory_input(std::uint64_t issue) {
   Slot& s = slot(issue);
   if (!s.cv.valid()) return;
   // The AG's decisions join this chip's copy of the control vector at its input register.
-  merge_ag_decisions(s.cv, ag);
-  s.bank = data.value;
+  merge_ag_decisions(s.cv, decisionsIn.read());
+  for (std::size_t b = 0; b < kBankCount; ++b) s.bank[b] = bankValueIn[b].read().value;
 }
 
 void VoxelInterpolator::end_record(Slot& s, std::uint8_t flags, VoxelValue value, bool stop, Stage13Outcome& outcome) {
@@ -238,10 +248,11 @@ void each_stage(Slot& s, F&& f, std::integer_sequence<int, K...>) {
 }
 }  // namespace
 
-Stage13Outcome VoxelInterpolator::back_end(std::uint64_t issue) {
-  Stage13Outcome outcome;
+void VoxelInterpolator::back_end(std::uint64_t issue) {
+  Stage13Outcome& outcome = stage13Out.drive();
+  outcome = Stage13Outcome{};
   Slot& s = slot(issue);
-  if (!s.cv.valid()) return outcome;  // nulled (or not stored) by the AG: no stage below acts
+  if (!s.cv.valid()) return;  // nulled (or not stored) by the AG: no stage below acts
   // Stages 5..12: the multiplexor and the interpolation tree (the products of a lerp in its
   // first stage, the rounded sums in its second).
   // (The stage registers of the tree are locals: nothing outside the tree reads them.)
@@ -266,7 +277,6 @@ Stage13Outcome VoxelInterpolator::back_end(std::uint64_t issue) {
     each_stage(s, [](auto k, Slot& x) { normalization_stage<decltype(k)::value>(x); },
                std::make_integer_sequence<int, kNormalizationStages>{});
   }
-  return outcome;
 }
 
 }  // namespace div2a::vp

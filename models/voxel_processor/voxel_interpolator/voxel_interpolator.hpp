@@ -16,6 +16,7 @@
 #include "voxel_processor/chip_wires.hpp"
 #include "voxel_processor/controller.hpp"
 #include "voxel_processor/pipeline.hpp"
+#include "voxel_processor/ports.hpp"
 #include "voxel_processor/ring_fifo.hpp"
 
 namespace div2a::vp {
@@ -36,34 +37,43 @@ struct ViRecord {
   std::uint8_t flags = 0;
 };
 
-// The VI's stage-13 decision for the SI's copy of the control vector (registered wire).
-struct Stage13Outcome {
-  bool becomes_end = false;  // the access carries an end record (threshold exceeded, counter full)
-  bool squash = false;       // a superfluous point after a stop
-};
-
-class VoxelInterpolator : public sc_core::sc_module {
+class VoxelInterpolator : public Chip {
  public:
   explicit VoxelInterpolator(sc_core::sc_module_name name);
+
+  // Pins. From the banks: each bank's 12 value lines (driven by the VI itself on a store, through
+  // storeValueOut: the same lines). From the AG (through R3): the stage-2/3 decisions and the
+  // controller synchronisation. To the AG: the carries, the stop signal, the hold (also to the
+  // SI). To the SI: the stage-13 outcome.
+  std::array<InPort<BankWord>, kBankCount> bankValueIn;
+  OutPort<VoxelValue> storeValueOut;
+  InPort<MemoryCommand> decisionsIn;
+  InPort<bool> syncIn;
+  OutPort<Carries> carriesOut;
+  OutPort<bool> stopOut;
+  OutPort<bool> holdOut;
+  OutPort<Stage13Outcome> stage13Out;
 
   bool fifo_full() const { return fifo_.full(); }
   void push(const ViOperands& op) { fifo_.push(op); }
 
   // In pipeline cycle t (see VoxelProcessor::step for the order).
-  bool hold(std::uint64_t t) const { return results_.full() && record_waiting(t); }  // full, and a record waits
+  // The hold: the result FIFO is full (or, a fault, takes nothing) and stage 38 holds a record.
+  void drive_hold(std::uint64_t t, bool fifo_write_stuck) {
+    holdOut.write(record_waiting(t) && (results_.full() || fifo_write_stuck));
+  }
   bool record_waiting(std::uint64_t t) const;     // stage 38 holds a record for the result FIFO
   bool write_result(std::uint64_t t);             // stage 38: the record into the result FIFO, if any
-  IssueDecision stage1(std::uint64_t t, bool sync_stop, std::array<std::uint8_t, 3>& carries);
   // The stop wire to the AG during cycle t: the stage-13 output register (threshold exceeded or
   // counter full at the point that was in stage 13 in cycle t - 1).
-  bool stop_out(std::uint64_t t) const;
-  // The access that entered stage 1 in pipeline cycle `issue`, from its input register (R4, the
-  // bank value lines and the AG's decisions, stage 4 -> 5) through stages 5..37. Returns the
-  // stage-13 outcome for the SI's copy of its control vector.
-  void memory_input(std::uint64_t issue, const MemoryCommand& ag, const BankData& data);
-  Stage13Outcome back_end(std::uint64_t issue);
-  // Data the VI drives on the bank value lines for a store (stage 4).
-  VoxelValue store_value(std::uint64_t issue) const { return slot(issue).store_value; }
+  void drive_stop(std::uint64_t t) { stopOut.write(stop_out(t)); }
+  IssueDecision stage1(std::uint64_t t);  // drives carriesOut
+  // The access that entered stage 1 in pipeline cycle `issue`: storeValueOut for the banks
+  // (stage 4), its input register (R4: the bank value lines and the AG's decisions, stage 4 -> 5),
+  // then stages 5..37 (drives stage13Out for the SI's copy of the control vector).
+  void drive_store(std::uint64_t issue) { storeValueOut.write(slot(issue).store_value); }
+  void memory_input(std::uint64_t issue);
+  void back_end(std::uint64_t issue);
   ControlVector cv_of(std::uint64_t issue) const { return slots_[issue].cv; }
 
   // Result FIFO (VI half).
@@ -84,9 +94,9 @@ class VoxelInterpolator : public sc_core::sc_module {
   const Controller& controller() const { return controller_; }
   VoxelValue threshold() const { return threshold_; }
 
-  std::vector<PinGroup> pins() const;
 
  private:
+  bool stop_out(std::uint64_t t) const;
   struct Slot {
     ControlVector cv;
     bool stop = false;                 // stage 13 raised the stop signal for this point
