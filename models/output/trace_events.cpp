@@ -1,5 +1,6 @@
 #include "output/trace_events.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 
@@ -52,7 +53,18 @@ std::uint64_t TraceRecorder::write(const std::string& path) const {
     meta(p, kLinkUp, "thread_name", "link to P" + std::to_string((p + 1) % processors_));
     meta(p, kLinkDown, "thread_name", "link to P" + std::to_string((p + processors_ - 1) % processors_));
   }
-  for (const Event& e : events_) {
+  // In order of start time (then processor and track), whatever order the model recorded them
+  // in: a voxel processor runs ahead of the DSP lazily, so it records its instructions late.
+  std::vector<const Event*> order;
+  order.reserve(events_.size());
+  for (const Event& e : events_) order.push_back(&e);
+  std::stable_sort(order.begin(), order.end(), [](const Event* a, const Event* b) {
+    if (a->start_ns != b->start_ns) return a->start_ns < b->start_ns;
+    if (a->processor != b->processor) return a->processor < b->processor;
+    return a->track < b->track;
+  });
+  for (const Event* ep : order) {
+    const Event& e = *ep;
     std::fprintf(f, ",\n{\"ph\":\"X\",\"pid\":%d,\"tid\":%d,\"name\":\"%s\",\"ts\":%.3f,\"dur\":%.3f", e.processor, e.track,
                  e.name, e.start_ns * 1e-3, e.duration_ns * 1e-3);
     if (e.arg0) {

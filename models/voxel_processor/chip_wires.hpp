@@ -28,11 +28,15 @@ struct MemoryCommand {
 // The VI's and SI's copies of the control vector take the AG's stage-2/3 decisions at their input
 // register (stage 4 to 5), from the wires beside the bank lines.
 inline void merge_ag_decisions(ControlVector& cv, const MemoryCommand& ag) {
-  cv.set_flag(ControlVector::kValid, ag.valid);
-  cv.set_flag(ControlVector::kError, ag.error);
-  cv.set_flag(ControlVector::kGradientError, ag.gradient_error);
-  cv.set_flag(ControlVector::kEndOfSegment, ag.end_of_segment);
-  cv.set(ControlVector::kMuxSelect, ag.mux_select, 3);
+  constexpr std::uint32_t kTaken = 1u << ControlVector::kValid | 1u << ControlVector::kError |
+                                   1u << ControlVector::kGradientError | 1u << ControlVector::kEndOfSegment |
+                                   7u << ControlVector::kMuxSelect;
+  const std::uint32_t wires = static_cast<std::uint32_t>(ag.valid) << ControlVector::kValid |
+                              static_cast<std::uint32_t>(ag.error) << ControlVector::kError |
+                              static_cast<std::uint32_t>(ag.gradient_error) << ControlVector::kGradientError |
+                              static_cast<std::uint32_t>(ag.end_of_segment) << ControlVector::kEndOfSegment |
+                              static_cast<std::uint32_t>(ag.mux_select & 7u) << ControlVector::kMuxSelect;
+  cv = ControlVector((cv.bits() & ~kTaken) | wires);
 }
 
 // One bank's data lines: 12 value lines to the VI and 8 segment lines to the SI, driven by the

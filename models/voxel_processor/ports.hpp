@@ -95,18 +95,26 @@ inline PortBase::PortBase(Chip& chip, std::string name, bool output, std::vector
 }
 inline std::string PortBase::path() const { return std::string(chip_.basename()) + "." + name_; }
 
-// A chip's output: the value it drives this cycle.
+// A chip's output: the value it drives this cycle. Outputs that form a bus (the eight banks'
+// data lines) can keep their values as lanes of one array the board owns, so that a chip reading
+// the whole bus reads it in one loop (see InPort::lane_of).
 template <typename T>
 class OutPort : public PortBase {
  public:
   OutPort(Chip& chip, std::string name, std::vector<PinGroup> groups)
       : PortBase(chip, std::move(name), true, std::move(groups)) {}
-  T& drive() { return value_; }
-  void write(const T& v) { value_ = v; }
-  const T& read() const { return value_; }
+  T& drive() { return *value_; }
+  void write(const T& v) { *value_ = v; }
+  const T& read() const { return *value_; }
+  // Elaboration only, before anything is bound to it: keep the value in `lane` from now on.
+  void place_in(T& lane) {
+    lane = *value_;
+    value_ = &lane;
+  }
 
  private:
-  T value_{};
+  T own_{};
+  T* value_ = &own_;
 };
 
 // A chip's input, bound to the output that drives it (or to one group of its lines).

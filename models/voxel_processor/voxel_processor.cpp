@@ -52,6 +52,7 @@ VoxelProcessor::VoxelProcessor(sc_core::sc_module_name name, const VoxelProcesso
   // (segment lines); the AG's decisions and sync to the VI and SI; the VI's carries, stop and
   // hold to the AG (the hold also to the SI); the VI's stage-13 outcome to the SI.
   r3_.d.bind(ag_.commandOut);
+  for (std::size_t b = 0; b < kBankCount; ++b) bank_[b]->dataOut.place_in(bank_bus_[b]);
   for (std::size_t b = 0; b < kBankCount; ++b) {
     SramBank& bank = *bank_[b];
     bank.commandIn.bind(r3_.q, "bank address, CS, WE value, WE segment (x8)", kBankCount);
@@ -69,6 +70,8 @@ VoxelProcessor::VoxelProcessor(sc_core::sc_module_name name, const VoxelProcesso
   ag_.holdIn.bind(vi_.holdOut);
   si_.holdIn.bind(vi_.holdOut);
   si_.stage13In.bind(vi_.stage13Out);
+  vi_.end_of_binding();
+  si_.end_of_binding();
   for (const Connection& c : netlist())
     if (c.from.empty()) throw std::logic_error(std::string(this->name()) + ": " + c.to + " is not bound");
   ag_.set_fifo_depth(params.instruction_fifo_depth);

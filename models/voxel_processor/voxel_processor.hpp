@@ -197,6 +197,7 @@ class VoxelProcessor : public sc_core::sc_module {
   R3Register r3_;
   std::vector<std::unique_ptr<SramBank>> banks_;
   std::array<SramBank*, kBankCount> bank_{};  // the same banks, one indirection less per access
+  std::array<BankWord, kBankCount> bank_bus_{};  // the banks' data lines, one lane per bank
 
   std::uint64_t cycle_ = 0;           // voxel processor clock cycles
   std::int64_t cycle_origin_ = 0;     // cycle_ at simulated time 0 (align_clock_to_now)

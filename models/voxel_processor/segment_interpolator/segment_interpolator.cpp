@@ -53,7 +53,7 @@ void SegmentInterpolator::memory_input(std::uint64_t issue) {
   Slot& s = slot(issue);
   if (!s.cv.valid()) return;
   merge_ag_decisions(s.cv, decisionsIn.read());
-  for (std::size_t b = 0; b < kBankCount; ++b) s.bank[b] = bankSegmentIn[b].read().segment;
+  for (std::size_t b = 0; b < kBankCount; ++b) s.bank[b] = bank_bus_[b].segment;  // bankSegmentIn
 }
 
 void SegmentInterpolator::stage_lut(Slot& s) {

@@ -63,6 +63,14 @@ class SegmentInterpolator : public Chip {
   // outcome (a registered wire).
   void drive_store(std::uint64_t issue) { storeSegmentOut.write(slot(issue).store_segment); }
   void memory_input(std::uint64_t issue);
+  // After binding: the eight bank inputs are lanes of one bus (the banks' outputs side by side),
+  // read in one loop.
+  void end_of_binding() {
+    for (std::size_t b = 0; b < kBankCount; ++b)
+      if (&bankSegmentIn[b].read() != &bankSegmentIn[0].read() + b)
+        throw std::logic_error(std::string(name()) + ": the bank data inputs are not one bus");
+    bank_bus_ = &bankSegmentIn[0].read();
+  }
   void back_end(std::uint64_t issue);
   ControlVector cv_of(std::uint64_t issue) const { return slots_[issue].cv; }
 
@@ -96,6 +104,7 @@ class SegmentInterpolator : public Chip {
   Controller controller_;
   RingFifo<SiOperands, kMaxInstructionFifoDepth> fifo_;
   SlotRing<Slot> slots_;
+  const BankWord* bank_bus_ = nullptr;  // the banks' data lines (end_of_binding)
   SiOperands current_{};
   std::array<std::uint16_t, 3> frac_{};
   std::array<LutEntry, kSegmentCount> lut_{};

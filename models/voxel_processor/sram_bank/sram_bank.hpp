@@ -31,6 +31,7 @@ class SramBank : public Chip {
         storeSegmentIn(*this, "store_segment_from_si", {}),
         dataOut(*this, "data_to_vi_si", {{"value lines", kValueBits}, {"segment lines", kSegmentBits}}),
         index_(static_cast<std::size_t>(index)),
+        select_bit_(static_cast<std::uint8_t>(1u << index)),
         word_(depth, 0),
         depth_(depth),
         access_time_ns_(access_time_ns) {}
@@ -39,14 +40,13 @@ class SramBank : public Chip {
   // deselected), a write takes the store data from the VI and SI.
   void cycle() {
     const MemoryCommand& c = commandIn.read();
-    const bool cs = (c.cs >> index_) & 1;
-    const bool wv = (c.we_value >> index_) & 1, ws = (c.we_segment >> index_) & 1;
     BankWord& out = dataOut.drive();
-    if (wv | ws) {
-      access(c.address[index_], cs, wv, ws, storeValueIn.read(), storeSegmentIn.read(), out.value, out.segment);
+    if ((c.we_value | c.we_segment) & select_bit_) {
+      access(c.address[index_], c.cs & select_bit_, c.we_value & select_bit_, c.we_segment & select_bit_,
+             storeValueIn.read(), storeSegmentIn.read(), out.value, out.segment);
       return;
     }
-    read(c.address[index_], cs, out.value, out.segment);
+    read(c.address[index_], c.cs & select_bit_, out.value, out.segment);
   }
 
   // One access cycle. A deselected bank drives nothing: the data lines read as zero.
@@ -55,7 +55,6 @@ class SramBank : public Chip {
     rvalue = 0;
     rsegment = 0;
     if (!cs) return;
-    ++accesses_;
     std::uint32_t& w = word_[address];
     if (we_value || we_segment) {
       if (we_value) w = (w & ~kValueMask) | (static_cast<std::uint32_t>(wvalue) & kValueMask);
@@ -71,12 +70,10 @@ class SramBank : public Chip {
     const std::uint32_t w = word_[address < depth_ ? address : 0] & (0u - static_cast<std::uint32_t>(cs));
     rvalue = value_of(w);
     rsegment = segment_of(w);
-    accesses_ += cs;
   }
 
   std::uint32_t depth() const { return depth_; }
   double access_time_ns() const { return access_time_ns_; }
-  std::uint64_t accesses() const { return accesses_; }
   // Test and fault-injection access to the array (a bit flip in a bank).
   VoxelValue peek_value(std::uint32_t a) const { return value_of(word_[a]); }
   SegmentNumber peek_segment(std::uint32_t a) const { return segment_of(word_[a]); }
@@ -90,10 +87,10 @@ class SramBank : public Chip {
   static VoxelValue value_of(std::uint32_t w) { return static_cast<VoxelValue>(w & kValueMask); }
   static SegmentNumber segment_of(std::uint32_t w) { return static_cast<SegmentNumber>(w >> kValueBits); }
   std::size_t index_;
+  std::uint8_t select_bit_;  // this bank's bit in the chip selects and write enables
   std::vector<std::uint32_t> word_;
   std::uint32_t depth_;
   double access_time_ns_;
-  std::uint64_t accesses_ = 0;
 };
 
 }  // namespace div2a::vp

@@ -86,7 +86,7 @@ void VoxelInterpolator::memory_input(std::uint64_t issue) {
   if (!s.cv.valid()) return;
   // The AG's decisions join this chip's copy of the control vector at its input register.
   merge_ag_decisions(s.cv, decisionsIn.read());
-  for (std::size_t b = 0; b < kBankCount; ++b) s.bank[b] = bankValueIn[b].read().value;
+  for (std::size_t b = 0; b < kBankCount; ++b) s.bank[b] = bank_bus_[b].value;  // bankValueIn
 }
 
 void VoxelInterpolator::end_record(Slot& s, std::uint8_t flags, VoxelValue value, bool stop, Stage13Outcome& outcome) {
