@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include <systemc>
@@ -32,7 +33,7 @@ class SramBank : public Chip {
         dataOut(*this, "data_to_vi_si", {{"value lines", kValueBits}, {"segment lines", kSegmentBits}}),
         index_(static_cast<std::size_t>(index)),
         select_bit_(static_cast<std::uint8_t>(1u << index)),
-        word_(depth, 0),
+        bytes_(3 * static_cast<std::size_t>(depth) + 1, 0),
         depth_(depth),
         access_time_ns_(access_time_ns) {}
 
@@ -55,10 +56,11 @@ class SramBank : public Chip {
     rvalue = 0;
     rsegment = 0;
     if (!cs) return;
-    std::uint32_t& w = word_[address];
+    std::uint32_t w = word(address);
     if (we_value || we_segment) {
       if (we_value) w = (w & ~kValueMask) | (static_cast<std::uint32_t>(wvalue) & kValueMask);
       if (we_segment) w = (w & kValueMask) | static_cast<std::uint32_t>(wsegment) << kValueBits;
+      set_word(address, w);
       return;
     }
     rvalue = value_of(w);
@@ -67,7 +69,7 @@ class SramBank : public Chip {
   // A read cycle (no write enable), the same as access() without a branch on the chip select
   // (a deselected bank's address lines may hold anything; its data lines read zero).
   void read(std::uint32_t address, bool cs, VoxelValue& rvalue, SegmentNumber& rsegment) {
-    const std::uint32_t w = word_[address < depth_ ? address : 0] & (0u - static_cast<std::uint32_t>(cs));
+    const std::uint32_t w = word(address < depth_ ? address : 0) & (0u - static_cast<std::uint32_t>(cs));
     rvalue = value_of(w);
     rsegment = segment_of(w);
   }
@@ -75,20 +77,35 @@ class SramBank : public Chip {
   std::uint32_t depth() const { return depth_; }
   double access_time_ns() const { return access_time_ns_; }
   // Test and fault-injection access to the array (a bit flip in a bank).
-  VoxelValue peek_value(std::uint32_t a) const { return value_of(word_[a]); }
-  SegmentNumber peek_segment(std::uint32_t a) const { return segment_of(word_[a]); }
-  void poke_value(std::uint32_t a, VoxelValue v) { word_[a] = (word_[a] & ~kValueMask) | (v & kValueMask); }
+  VoxelValue peek_value(std::uint32_t a) const { return value_of(word(a)); }
+  SegmentNumber peek_segment(std::uint32_t a) const { return segment_of(word(a)); }
+  void poke_value(std::uint32_t a, VoxelValue v) { set_word(a, (word(a) & ~kValueMask) | (v & kValueMask)); }
   // Bits 0..11 are the value, 12..19 the segment number of the word.
-  void flip_bit(std::uint32_t a, int bit) { word_[a] ^= 1u << bit; }
+  void flip_bit(std::uint32_t a, int bit) { set_word(a, word(a) ^ 1u << bit); }
 
  private:
-  // A bank word is 20 bits (3.3): the 12-bit value in bits 0..11, the segment number above it.
+  // A bank word is 20 bits (3.3): the 12-bit value in bits 0..11, the segment number above it,
+  // kept in 3 bytes per word (the memory a bank of the real machine has).
   static constexpr std::uint32_t kValueMask = (1u << kValueBits) - 1;
   static VoxelValue value_of(std::uint32_t w) { return static_cast<VoxelValue>(w & kValueMask); }
   static SegmentNumber segment_of(std::uint32_t w) { return static_cast<SegmentNumber>(w >> kValueBits); }
   std::size_t index_;
   std::uint8_t select_bit_;  // this bank's bit in the chip selects and write enables
-  std::vector<std::uint32_t> word_;
+  // Word a in bytes 3a..3a+2 (little-endian), read and written as one unaligned 4-byte access
+  // whose top byte belongs to the next word (the array has one byte to spare at its end).
+  std::uint32_t word(std::uint32_t a) const {
+    std::uint32_t w;
+    std::memcpy(&w, &bytes_[3 * static_cast<std::size_t>(a)], 4);
+    return w & kWordMask;
+  }
+  void set_word(std::uint32_t a, std::uint32_t w) {
+    std::uint32_t four;
+    std::memcpy(&four, &bytes_[3 * static_cast<std::size_t>(a)], 4);
+    four = (four & ~kWordMask) | (w & kWordMask);
+    std::memcpy(&bytes_[3 * static_cast<std::size_t>(a)], &four, 4);
+  }
+  static constexpr std::uint32_t kWordMask = (1u << 24) - 1;
+  std::vector<std::uint8_t> bytes_;
   std::uint32_t depth_;
   double access_time_ns_;
 };
