@@ -172,7 +172,7 @@ void VoxelInterpolator::stage13(Slot& s, Stage13Outcome& outcome) {
 }
 
 template <int K>
-void VoxelInterpolator::gradient_stage(Slot& s) {
+void VoxelInterpolator::gradient_stage(GradientRegisters& s) {
   if constexpr (K == 1) {  // differences G(+1) - G(-1)
     for (std::size_t a = 0; a < 3; ++a)
       s.diff[a] = static_cast<std::int32_t>(s.samples[2 * a + 1]) - static_cast<std::int32_t>(s.samples[2 * a]);
@@ -210,7 +210,7 @@ void VoxelInterpolator::gradient_stage(Slot& s) {
 }
 
 template <int K>
-void VoxelInterpolator::normalization_stage(Slot& s) {
+void VoxelInterpolator::normalization_stage(GradientRegisters& s, ViRecord& out) {
   const std::uint32_t len = s.length;
   if constexpr (K == 1) {  // magnitudes and the saturation test: |g| >= L would need a 17th quotient bit
     for (std::size_t a = 0; a < 3; ++a) {
@@ -234,17 +234,17 @@ void VoxelInterpolator::normalization_stage(Slot& s) {
         std::uint32_t mag = s.sat[a] ? kNormalMagnitudeMax : (s.quot[a] + 1) >> 1;
         if (mag > static_cast<std::uint32_t>(kNormalMagnitudeMax)) mag = kNormalMagnitudeMax;
         const std::int32_t v = static_cast<std::int32_t>(mag);
-        s.record.normal[a] = static_cast<std::int16_t>(s.diff[a] < 0 ? -v : v);
+        out.normal[a] = static_cast<std::int16_t>(s.diff[a] < 0 ? -v : v);
       }
-      s.record.length = s.length;
+      out.length = s.length;
     }
   }
 }
 
 namespace {
-template <typename Slot, typename F, int... K>
-void each_stage(Slot& s, F&& f, std::integer_sequence<int, K...>) {
-  (f(std::integral_constant<int, K + 1>{}, s), ...);
+template <typename F, int... K>
+void each_stage(F&& f, std::integer_sequence<int, K...>) {
+  (f(std::integral_constant<int, K + 1>{}), ...);
 }
 }  // namespace
 
@@ -272,9 +272,10 @@ void VoxelInterpolator::back_end(std::uint64_t issue) {
   // Stages 14..29 the gradient unit, 30..38 the normalization unit (the record is complete when
   // it reaches stage 38).
   if (gradient_works(s.cv)) {
-    each_stage(s, [](auto k, Slot& x) { gradient_stage<decltype(k)::value>(x); },
-               std::make_integer_sequence<int, kGradientStages>{});
-    each_stage(s, [](auto k, Slot& x) { normalization_stage<decltype(k)::value>(x); },
+    GradientRegisters r;  // the two units' stage registers, for this gradient's way through them
+    r.samples = s.samples;
+    each_stage([&r](auto k) { gradient_stage<decltype(k)::value>(r); }, std::make_integer_sequence<int, kGradientStages>{});
+    each_stage([&](auto k) { normalization_stage<decltype(k)::value>(r, s.record); },
                std::make_integer_sequence<int, kNormalizationStages>{});
   }
 }

@@ -113,7 +113,11 @@ class VoxelInterpolator : public Chip {
     std::array<VoxelValue, kBankCount> bank{};  // R4: the bank value lines
     VoxelValue value = 0;
     ViRecord record;
-    // gradient unit registers
+    std::array<VoxelValue, 6> samples{};  // the six gradient points, from stage 13
+  };
+  // The gradient unit's and the normalization unit's stage registers for one gradient (it goes
+  // through all 25 stages in the pass of its access).
+  struct GradientRegisters {
     std::array<VoxelValue, 6> samples{};
     std::array<std::int32_t, 3> diff{};
     std::array<std::uint32_t, 3> square{};
@@ -121,7 +125,6 @@ class VoxelInterpolator : public Chip {
     int k = 0;
     std::int64_t cx = 0, cy = 0;
     std::uint16_t length = 0;
-    // normalization unit registers
     std::array<std::uint32_t, 3> rem{}, quot{};
     std::array<bool, 3> sat{};
   };
@@ -130,8 +133,8 @@ class VoxelInterpolator : public Chip {
   void stage13(Slot& s, Stage13Outcome& outcome);
   // The stages of the gradient unit (K = 1..16) and the normalization unit (K = 1..9); each is
   // written without data-dependent branches, as the hardware has none.
-  template <int K> static void gradient_stage(Slot& s);
-  template <int K> static void normalization_stage(Slot& s);
+  template <int K> static void gradient_stage(GradientRegisters& r);
+  template <int K> static void normalization_stage(GradientRegisters& r, ViRecord& out);
   void end_record(Slot& s, std::uint8_t flags, VoxelValue value, bool stop, Stage13Outcome& outcome);
 
   Controller controller_;
