@@ -6,9 +6,11 @@
 // advances the pipeline (VoxelProcessor::step), and the waveform records them.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <systemc>
@@ -95,6 +97,11 @@ inline PortBase::PortBase(Chip& chip, std::string name, bool output, std::vector
 }
 inline std::string PortBase::path() const { return std::string(chip_.basename()) + "." + name_; }
 
+template <typename Port, typename Make, std::size_t... I>
+std::array<Port, sizeof...(I)> port_array_impl(Make& make, std::index_sequence<I...>) {
+  return {{make(I)...}};
+}
+
 // A chip's output: the value it drives this cycle. Outputs that form a bus (the eight banks'
 // data lines) can keep their values as lanes of one array the board owns, so that a chip reading
 // the whole bus reads it in one loop (see InPort::lane_of).
@@ -154,5 +161,22 @@ class InPort : public PortBase {
   const PortBase* source_ = nullptr;
   std::string group_;
 };
+
+// N ports of one kind, one per bank or lane: make(i) builds port i (a port is neither copied nor
+// moved, so the array is built in place).
+template <typename Port, std::size_t N, typename Make>
+std::array<Port, N> port_array(Make&& make) {
+  return port_array_impl<Port>(make, std::make_index_sequence<N>{});
+}
+
+// After binding: the inputs are lanes of one bus (their drivers' values side by side), so a chip
+// can read them in one loop from the first. Throws naming the chip when they are not.
+template <typename T, std::size_t N>
+const T* bus_of(const std::array<InPort<T>, N>& inputs, const char* chip) {
+  for (std::size_t i = 0; i < N; ++i)
+    if (&inputs[i].read() != &inputs[0].read() + i)
+      throw std::logic_error(std::string(chip) + ": the inputs " + inputs[0].name() + "... are not one bus");
+  return &inputs[0].read();
+}
 
 }  // namespace div2a::vp

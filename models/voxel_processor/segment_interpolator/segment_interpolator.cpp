@@ -6,21 +6,13 @@
 
 namespace div2a::vp {
 
-namespace {
-template <typename Port, std::size_t... B, typename Make>
-std::array<Port, sizeof...(B)> per_bank(Make&& make, std::index_sequence<B...>) {
-  return {{make(B)...}};
-}
-}  // namespace
-
 SegmentInterpolator::SegmentInterpolator(sc_core::sc_module_name name)
     : Chip(name),
-      bankSegmentIn(per_bank<InPort<BankWord>>(
+      bankSegmentIn(port_array<InPort<BankWord>, kBankCount>(
           [this](std::size_t b) {
             return InPort<BankWord>(*this, "segment_from_bank" + std::to_string(b),
                                     {{"bank segment lines (x8)", kSegmentPins}});
-          },
-          std::make_index_sequence<kBankCount>{})),
+          })),
       storeSegmentOut(*this, "store_segment_to_banks", {}),  // the bank segment lines, driven for a store
       decisionsIn(*this, "decisions_from_ag", {{"stage-2/3 decisions from the AG", kAgDecisionPins}}),
       syncIn(*this, "sync_from_ag", {{"controller sync from the AG", kSyncPins}}),

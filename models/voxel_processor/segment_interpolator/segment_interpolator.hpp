@@ -63,14 +63,8 @@ class SegmentInterpolator : public Chip {
   // outcome (a registered wire).
   void drive_store(std::uint64_t issue) { storeSegmentOut.write(slot(issue).store_segment); }
   void memory_input(std::uint64_t issue);
-  // After binding: the eight bank inputs are lanes of one bus (the banks' outputs side by side),
-  // read in one loop.
-  void end_of_binding() {
-    for (std::size_t b = 0; b < kBankCount; ++b)
-      if (&bankSegmentIn[b].read() != &bankSegmentIn[0].read() + b)
-        throw std::logic_error(std::string(name()) + ": the bank data inputs are not one bus");
-    bank_bus_ = &bankSegmentIn[0].read();
-  }
+  // After binding: the eight bank inputs are lanes of one bus, read in one loop.
+  void end_of_binding() { bank_bus_ = bus_of(bankSegmentIn, name()); }
   void back_end(std::uint64_t issue);
   ControlVector cv_of(std::uint64_t issue) const { return slots_[issue].cv; }
 

@@ -21,20 +21,12 @@ bool gradient_works(const ControlVector& cv) {
 std::int32_t lerp_sum(std::int32_t a, std::int32_t product) { return a + ((product + kLerpRound) >> kWeightBits); }
 }  // namespace
 
-namespace {
-template <typename Port, std::size_t... B, typename Make>
-std::array<Port, sizeof...(B)> per_bank(Make&& make, std::index_sequence<B...>) {
-  return {{make(B)...}};
-}
-}  // namespace
-
 VoxelInterpolator::VoxelInterpolator(sc_core::sc_module_name name)
     : Chip(name),
-      bankValueIn(per_bank<InPort<BankWord>>(
+      bankValueIn(port_array<InPort<BankWord>, kBankCount>(
           [this](std::size_t b) {
             return InPort<BankWord>(*this, "value_from_bank" + std::to_string(b), {{"bank value lines (x8)", kValuePins}});
-          },
-          std::make_index_sequence<kBankCount>{})),
+          })),
       storeValueOut(*this, "store_value_to_banks", {}),  // the bank value lines, driven for a store
       decisionsIn(*this, "decisions_from_ag", {{"stage-2/3 decisions from the AG", kAgDecisionPins}}),
       syncIn(*this, "sync_from_ag", {{"controller sync from the AG", kSyncPins}}),

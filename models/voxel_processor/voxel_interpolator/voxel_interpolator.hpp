@@ -73,14 +73,8 @@ class VoxelInterpolator : public Chip {
   // then stages 5..37 (drives stage13Out for the SI's copy of the control vector).
   void drive_store(std::uint64_t issue) { storeValueOut.write(slot(issue).store_value); }
   void memory_input(std::uint64_t issue);
-  // After binding: the eight bank inputs are lanes of one bus (the banks' outputs side by side),
-  // read in one loop.
-  void end_of_binding() {
-    for (std::size_t b = 0; b < kBankCount; ++b)
-      if (&bankValueIn[b].read() != &bankValueIn[0].read() + b)
-        throw std::logic_error(std::string(name()) + ": the bank data inputs are not one bus");
-    bank_bus_ = &bankValueIn[0].read();
-  }
+  // After binding: the eight bank inputs are lanes of one bus, read in one loop.
+  void end_of_binding() { bank_bus_ = bus_of(bankValueIn, name()); }
   void back_end(std::uint64_t issue);
   ControlVector cv_of(std::uint64_t issue) const { return slots_[issue].cv; }
 
