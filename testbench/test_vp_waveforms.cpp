@@ -6,6 +6,8 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -84,4 +86,107 @@ TEST_CASE("tracing to a file that cannot be opened is a clear error", "[vp][vcd]
   vptest::fresh_simcontext();
   vp::VoxelProcessor m("vp", params());
   CHECK_THROWS_WITH(m.enable_tracing("/nonexistent-dir/x.vcd"), "/nonexistent-dir/x.vcd: cannot open for writing");
+}
+
+namespace {
+// The changes of a VCD file: for each variable (scope.name), its value from each time on.
+struct Waves {
+  std::map<std::string, std::map<std::uint64_t, std::uint64_t>> changes;
+  // The value of `var` during [ps, next change).
+  std::uint64_t at(const std::string& var, std::uint64_t ps) const {
+    const auto& c = changes.at(var);
+    auto it = c.upper_bound(ps);
+    return it == c.begin() ? 0 : std::prev(it)->second;
+  }
+  bool changes_at(const std::string& var, std::uint64_t ps) const {
+    const auto& c = changes.at(var);
+    return c.count(ps) != 0;
+  }
+};
+Waves read_vcd(const std::string& path) {
+  Waves w;
+  std::ifstream in(path);
+  std::map<std::string, std::string> name_of;  // id -> scope.name
+  std::vector<std::string> scope;
+  std::string line;
+  std::uint64_t now = 0;
+  while (std::getline(in, line)) {
+    std::istringstream s(line);
+    std::string tok;
+    s >> tok;
+    if (tok == "$scope") {
+      std::string kind, name;
+      s >> kind >> name;
+      scope.push_back(name);
+    } else if (tok == "$upscope") {
+      scope.pop_back();
+    } else if (tok == "$var") {
+      std::string type, id, name;
+      int width;
+      s >> type >> width >> id >> name;
+      name_of[id] = (scope.empty() ? "" : scope.back() + ".") + name;
+    } else if (!tok.empty() && tok[0] == '#') {
+      now = std::stoull(tok.substr(1));
+    } else if (!tok.empty() && tok[0] == 'b') {
+      std::string id;
+      s >> id;
+      w.changes[name_of.at(id)][now] = std::stoull(tok.substr(1), nullptr, 2);
+    } else if (!tok.empty() && (tok[0] == '0' || tok[0] == '1') && name_of.count(tok.substr(1))) {
+      w.changes[name_of.at(tok.substr(1))][now] = static_cast<std::uint64_t>(tok[0] - '0');
+    }
+  }
+  return w;
+}
+}  // namespace
+
+TEST_CASE("the waveform shows each access in stage k exactly k - 1 cycles after stage 1, and a held cycle as the one before",
+          "[vp][vcd]") {
+  vptest::fresh_simcontext();
+  vp::VoxelProcessorParams p = params();
+  p.result_fifo_depth = 1;  // the second record holds the pipeline until the first is read
+  vp::VoxelProcessor m("vp", p);
+  m.store_volume(make_smooth_volume(32, 3));
+  std::vector<vp::IssueEvent> issues;
+  m.set_issue_log(&issues);
+  const std::uint64_t c0 = m.cycle();
+  const std::string vcd = temp_path("stages.vcd");
+  m.enable_tracing(vcd, c0, c0 + 199);
+  Instruction r;
+  r.op = Opcode::Resample;
+  r.point = FixedPoint3{make_coord(5, 1024), make_coord(6, 2048), make_coord(7, 3072)};
+  REQUIRE(m.push(r));
+  r.point = FixedPoint3{make_coord(6, 1024), make_coord(6, 2048), make_coord(7, 3072)};
+  REQUIRE(m.push(r));
+  m.run(60);  // the second record waits at stage 38 behind the first: held cycles
+  const std::uint64_t held = m.hold_cycles();
+  m.flush();
+  m.run(60);
+  m.finish_tracing();
+  REQUIRE(issues.size() == 2);
+  REQUIRE(held > 0);
+  const Waves w = read_vcd(vcd);
+  const std::uint64_t period = 25000;
+  auto stage_var = [](int k) {
+    return std::string(k <= 4 ? "address_generator" : "voxel_interpolator") + ".stage" + std::to_string(k) + "_valid";
+  };
+  // The first access (never held: it is in the FIFO before the second reaches stage 38).
+  const std::uint64_t i0 = issues[0].cycle;
+  REQUIRE(issues[1].cycle == i0 + 1);
+  for (int k = 1; k <= 38; ++k) {
+    INFO("stage " << k);
+    CHECK(w.at(stage_var(k), (i0 + k - 1) * period) == 1);
+    CHECK(w.at(stage_var(k), (i0 + k - 2) * period) == 0);  // nothing was issued the cycle before
+  }
+  // Held cycles: the hold wire is up, and no stage's control vector changes at their edge.
+  int held_seen = 0;
+  for (std::uint64_t c = c0; c < c0 + 120; ++c) {
+    if (w.at("voxel_processor.hold", c * period) != 1) continue;
+    ++held_seen;
+    for (int k = 1; k <= 38; ++k) {
+      INFO("held cycle " << c << " stage " << k);
+      CHECK_FALSE(w.changes_at(stage_var(k), c * period));
+    }
+  }
+  CHECK(held_seen == static_cast<int>(held));
+  std::remove(vcd.c_str());
 }
