@@ -72,6 +72,12 @@ AddressGenerator::AddressGenerator(sc_core::sc_module_name name, const Geometry&
   axis_table_.resize(static_cast<std::size_t>(1 << kCoordIntBits) + 1);
   for (std::size_t i = 0; i < axis_table_.size(); ++i)
     axis_table_[i] = compute_class(static_cast<std::int32_t>(i) + kCoordIntMin);
+  pair_table_.resize(axis_table_.size() - 1);
+  for (std::size_t i = 0; i < pair_table_.size(); ++i) {
+    AxisPair& q = pair_table_[i];
+    q.c = {axis_table_[i], axis_table_[i + 1]};
+    q.one_subcube = q.c[0].t == q.c[1].t && (q.c[0].mask & mask_bit(0));
+  }
   sum_mask_of_residue_.assign(static_cast<std::size_t>(geometry_.p), 0);
   for (int res = 0; res < geometry_.p; ++res)
     for (int s = -3; s <= 3; ++s)
@@ -182,17 +188,14 @@ void AddressGenerator::stage2(std::uint64_t issue) {
   }
   // The octet spans two coordinates per axis (the voxel access uses the first): classify each
   // once, the first part of the mapping, then look the combinations up in the mapping table.
-  for (std::size_t a = 0; a < 3; ++a) {
-    s.axis[a][0] = classify(s.base[a]);
-    s.axis[a][1] = classify(s.base[a] + 1);
-  }
+  const AxisPair &px = classify_pair(s.base[0]), &py = classify_pair(s.base[1]), &pz = classify_pair(s.base[2]);
+  s.axis = {px.c, py.c, pz.c};
   const int mux = s.cv.mux_select();
   s.all_own = false;
   if (acc == ControlVector::kOctetRead) {
     // Paper 3.4's own-data case: the whole octet inside one own subcube.
-    const auto &x = s.axis[0], &y = s.axis[1], &z = s.axis[2];
-    if (x[0].t == x[1].t && y[0].t == y[1].t && z[0].t == z[1].t && (x[0].mask & y[0].mask & z[0].mask & mask_bit(0)) &&
-        ((x[0].t + y[0].t + z[0].t - processor_) & (geometry_.p - 1)) == 0) {
+    if (px.one_subcube & py.one_subcube & pz.one_subcube &&
+        ((px.c[0].t + py.c[0].t + pz.c[0].t - processor_) & (geometry_.p - 1)) == 0) {
       s.region.fill(0);
       s.all_own = true;
       s.own_point = true;

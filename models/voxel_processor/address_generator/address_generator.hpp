@@ -128,7 +128,15 @@ class AddressGenerator : public Chip {
   // mask of offset sums congruent to the needed residue (7 bits); value = region.
   std::vector<std::int8_t> mapping_table_;
   std::vector<std::uint8_t> sum_mask_of_residue_;
-  std::vector<AxisClass> axis_table_;  // coordinate - kCoordIntMin -> its classification  // residue mod p -> mask over offset sums -3..3
+  std::vector<AxisClass> axis_table_;  // coordinate - kCoordIntMin -> its classification
+  // The same for an octet's two coordinates c and c + 1 along an axis, and whether both are in
+  // one subcube of the cube (the first condition of the own-data case, 3.4).
+  struct AxisPair {
+    std::array<AxisClass, 2> c;
+    bool one_subcube = false;
+  };
+  std::vector<AxisPair> pair_table_;
+  const AxisPair& classify_pair(std::int32_t c) const { return pair_table_[static_cast<std::size_t>(c - kCoordIntMin)]; }
   std::array<std::array<std::int8_t, 3>, 27> region_offsets_{};  // region -> (dx, dy, dz)
 
   Controller controller_;
