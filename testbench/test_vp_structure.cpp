@@ -2,7 +2,6 @@
 // controller copies in lockstep (and a fault caught), the 27-bit control vector, the pins.
 #include <catch2/catch.hpp>
 
-#include <cmath>
 #include <map>
 #include <random>
 #include <string>
@@ -117,11 +116,11 @@ TEST_CASE("pin report: each chip's signal pins from its ports", "[vp][pins]") {
   // The three chips together need more signal pins than the one-chip design of 3.2 (472):
   // the ports go to all three and the chips talk to each other.
   CHECK(all > 472);
-  // A smaller bank has fewer address lines: 128^3 at p 4 gives 2^16-word banks.
+  // A smaller bank has fewer address lines: 128^3 at p 4 gives 2^17-word banks, the 17 lines of 3.2.
   vptest::fresh_simcontext();
   vp::VoxelProcessor small("small", params(128, 4, 1));
-  const int bits = static_cast<int>(std::log2(small.geometry().bank_depth));
-  CHECK(small.pin_report()[0].signal_pins == ports + 8 * (bits + 3) + 7 + 1 + 3 + 1 + 1 + clock_reset);
+  REQUIRE(small.geometry().bank_depth == (1u << 17));
+  CHECK(small.pin_report()[0].signal_pins == ports + 8 * (17 + 3) + 7 + 1 + 3 + 1 + 1 + clock_reset);
 }
 
 TEST_CASE("the chip-to-chip wires are ports: every input bound to another chip's output of its width", "[vp][pins]") {
