@@ -65,9 +65,14 @@ int sc_main(int argc, char** argv) {
     const auto program = vptest::random_program(model.geometry(), 11, st.count);
     double best_model = 1e30, worst_model = 0, best_golden = 1e30, best_model_cpu = 1e30, best_golden_cpu = 1e30;
     std::uint64_t cycles = 0, records = 0;
+    // Both sides write their records into vectors reused from run to run (capacity kept): growing
+    // and first touching 30-40 MB of records costs tens of ms of page faults on this VM, which
+    // the best of the runs leaves out for both.
+    vp::DriveResult got;
+    std::vector<ResultRecord> want;
     for (int rep = 0; rep < reps; ++rep) {
       bench::Stopwatch sw;
-      const auto got = vptest::drive(model, program);
+      vp::drive_into(got, model, program);
       const double s = sw.wall();
       best_model = std::min(best_model, s);
       best_model_cpu = std::min(best_model_cpu, sw.cpu());
@@ -75,7 +80,7 @@ int sc_main(int argc, char** argv) {
       cycles = got.cycles;
       records = got.records.size();
       sw.restart();
-      std::vector<ResultRecord> want;
+      want.clear();
       want.reserve(records);
       for (const Instruction& in : program) gold.execute(in, want);
       best_golden = std::min(best_golden, sw.wall());
@@ -95,7 +100,7 @@ int sc_main(int argc, char** argv) {
       const std::string vcd = "/tmp/div2a_bench_window.vcd";
       model.enable_tracing(vcd, model.cycle() + cycles / 2, model.cycle() + cycles / 2 + 49999);
       bench::Stopwatch sw;
-      const auto got = vptest::drive(model, program);
+      vp::drive_into(got, model, program);  // the same warm record vector as the runs above
       const double s = sw.wall(), s_cpu = sw.cpu();
       const std::uint64_t bytes = model.finish_tracing();
       std::remove(vcd.c_str());

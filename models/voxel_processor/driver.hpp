@@ -16,9 +16,12 @@ struct DriveResult {
   bool finished = false;  // false: max_cycles ran out first
 };
 
-inline DriveResult drive(VoxelProcessor& vp, const std::vector<Instruction>& program, int read_every = 1,
-                         std::uint64_t max_cycles = 1ull << 34) {
-  DriveResult r;
+// The same into `r`, whose record vector keeps its capacity (a benchmark reuses one, as it does
+// for the golden's records, so that neither side's time includes growing or first touching it).
+inline void drive_into(DriveResult& r, VoxelProcessor& vp, const std::vector<Instruction>& program, int read_every = 1,
+                       std::uint64_t max_cycles = 1ull << 34) {
+  r.records.clear();
+  r.finished = false;
   std::size_t next = 0;
   const std::uint64_t start = vp.cycle();
   while (vp.cycle() - start < max_cycles) {
@@ -36,6 +39,12 @@ inline DriveResult drive(VoxelProcessor& vp, const std::vector<Instruction>& pro
       }
   }
   r.cycles = vp.cycle() - start;
+}
+
+inline DriveResult drive(VoxelProcessor& vp, const std::vector<Instruction>& program, int read_every = 1,
+                         std::uint64_t max_cycles = 1ull << 34) {
+  DriveResult r;
+  drive_into(r, vp, program, read_every, max_cycles);
   return r;
 }
 
