@@ -12,6 +12,7 @@
 #include <string>
 
 #include "testbench/vp_harness.hpp"
+#include "voxel_processor/control_vector.hpp"
 #include "volume/generators.hpp"
 
 using namespace div2a;
@@ -151,6 +152,7 @@ TEST_CASE("the waveform shows each access in stage k exactly k - 1 cycles after 
   const std::uint64_t c0 = m.cycle();
   const std::string vcd = temp_path("stages.vcd");
   m.enable_tracing(vcd, c0, c0 + 199);
+  m.run(5);  // idle cycles first: the cycle before the first issue is in the window
   Instruction r;
   r.op = Opcode::Resample;
   r.point = FixedPoint3{make_coord(5, 1024), make_coord(6, 2048), make_coord(7, 3072)};
@@ -166,18 +168,32 @@ TEST_CASE("the waveform shows each access in stage k exactly k - 1 cycles after 
   REQUIRE(held > 0);
   const Waves w = read_vcd(vcd);
   const std::uint64_t period = 25000;
-  auto stage_var = [](int k) {
-    return std::string(k <= 4 ? "address_generator" : "voxel_interpolator") + ".stage" + std::to_string(k) + "_valid";
-  };
+  auto chip = [](int k) { return std::string(k <= 4 ? "address_generator" : "voxel_interpolator"); };
+  auto stage_var = [&](int k) { return chip(k) + ".stage" + std::to_string(k) + "_valid"; };
+  auto cv_var = [&](int k) { return chip(k) + ".stage" + std::to_string(k) + "_cv"; };
+  auto si_var = [](int k) { return "segment_interpolator.stage" + std::to_string(k) + "_cv"; };
   // The first access (never held: it is in the FIFO before the second reaches stage 38).
   const std::uint64_t i0 = issues[0].cycle;
+  REQUIRE(i0 == c0 + 5);
   REQUIRE(issues[1].cycle == i0 + 1);
+  // Its vector: valid, first access, a record, multiplexor select = parities of the octet base
+  // (5, 6, 7): z.y.x = 1.0.1.
+  const auto has = [](std::uint64_t bits, vp::ControlVector::Field f) { return (bits >> f) & 1; };
   for (int k = 1; k <= 38; ++k) {
     INFO("stage " << k);
-    CHECK(w.at(stage_var(k), (i0 + k - 1) * period) == 1);
+    const std::uint64_t at = (i0 + k - 1) * period;
+    CHECK(w.at(stage_var(k), at) == 1);
     CHECK(w.at(stage_var(k), (i0 + k - 2) * period) == 0);  // nothing was issued the cycle before
+    const std::uint64_t cv = w.at(cv_var(k), at);
+    CHECK(has(cv, vp::ControlVector::kValid) == 1);
+    CHECK(has(cv, vp::ControlVector::kFirst) == 1);
+    CHECK(has(cv, vp::ControlVector::kRecord) == 1);
+    CHECK(((cv >> vp::ControlVector::kMuxSelect) & 7) == 5);
+    CHECK(has(cv, vp::ControlVector::kError) == 0);
+    if (k >= 5 && k <= 7) CHECK(w.at(si_var(k), at) == cv);  // the SI's copy, the same vector
   }
-  // Held cycles: the hold wire is up, and no stage's control vector changes at their edge.
+  // Held cycles: the hold wire is up, and no stage's control vector or valid bit changes at
+  // their edge (the registers hold).
   int held_seen = 0;
   for (std::uint64_t c = c0; c < c0 + 120; ++c) {
     if (w.at("voxel_processor.hold", c * period) != 1) continue;
@@ -185,6 +201,8 @@ TEST_CASE("the waveform shows each access in stage k exactly k - 1 cycles after 
     for (int k = 1; k <= 38; ++k) {
       INFO("held cycle " << c << " stage " << k);
       CHECK_FALSE(w.changes_at(stage_var(k), c * period));
+      CHECK_FALSE(w.changes_at(cv_var(k), c * period));
+      if (k >= 5 && k <= 7) CHECK_FALSE(w.changes_at(si_var(k), c * period));
     }
   }
   CHECK(held_seen == static_cast<int>(held));

@@ -115,13 +115,17 @@ class OutPort : public PortBase {
   const T& read() const { return *value_; }
   // Elaboration only, before anything is bound to it: keep the value in `lane` from now on.
   void place_in(T& lane) {
+    if (readers_ != 0) throw std::logic_error(path() + ": moved to a bus lane after an input was bound to it");
     lane = *value_;
     value_ = &lane;
   }
 
  private:
+  template <typename>
+  friend class InPort;
   T own_{};
   T* value_ = &own_;
+  mutable int readers_ = 0;  // inputs bound to it
 };
 
 // A chip's input, bound to the output that drives it (or to one group of its lines).
@@ -148,6 +152,7 @@ class InPort : public PortBase {
                              std::to_string(width) + " pins)");
     if (&source.chip() == &chip()) throw std::logic_error(path() + ": bound to its own chip's output");
     value_ = &source.read();
+    ++source.readers_;
     source_ = &source;
     group_ = group;
   }

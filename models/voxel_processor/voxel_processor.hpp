@@ -141,7 +141,9 @@ class VoxelProcessor : public sc_core::sc_module {
   // or lie; the mismatch stays readable.
   void set_stop_on_mismatch(bool on) { stop_on_mismatch_ = on; }
   // Flips one bit (0..11 value, 12..19 segment) of the word that stores `voxel` here; returns
-  // false when this processor does not store it. bank/address tell which word.
+  // false when this processor does not store it. bank/address tell which word. Inject it with
+  // the pipeline idle (as the machine does, after loading): an access in flight has already read
+  // or written its banks in the model.
   bool inject_sram_bit_flip(const Voxel3& voxel, int bit, int& bank, std::uint32_t& address);
   // From cycle `at` on the result FIFO accepts no record (its write enable stuck): the pipeline holds.
   void inject_stuck_result_fifo(std::uint64_t at) { stuck_fifo_at_ = at; }
@@ -150,6 +152,8 @@ class VoxelProcessor : public sc_core::sc_module {
   const SramBank& bank(int b) const { return *banks_[static_cast<std::size_t>(b)]; }
   const Geometry& geometry() const { return geometry_; }
   const VoxelProcessorParams& params() const { return params_; }
+  // The threshold register (for tests, with the pipeline idle: an instruction in flight has
+  // already passed stage 13 in the model, see docs/scheduler.md).
   VoxelValue threshold() const { return vi_.threshold(); }
 
   // Transaction trace: each instruction from its first access in stage 1 to the write of its
@@ -157,7 +161,11 @@ class VoxelProcessor : public sc_core::sc_module {
   // `processor` of the recorder. nullptr turns it off (one test per issue and record).
   void set_event_trace(TraceRecorder* recorder) { events_ = recorder; }
 
-  // Waveforms: from now on, cycles first..last (inclusive) go to a VCD file. The file is
+  // Waveforms: from now on, cycles first..last (inclusive) go to a VCD file. Enable it before
+  // the window with nothing in flight (the machine and the CLI do it at the frame's start): an
+  // access already past stage 1 when tracing starts shows, for at most 37 cycles, its vectors as
+  // they end (the AG's after stage 3, the VI's after stage 13) and no R3 command, because each
+  // access's stages are evaluated when it enters stage 1 (docs/scheduler.md). The file is
   // finished by finish_tracing() or the destructor. Tracing off costs one test per cycle
   // (none in a -DDIV2A_NO_TRACING build, where enable_tracing throws std::logic_error).
   void enable_tracing(const std::string& vcd_path, std::uint64_t first_cycle = 0,

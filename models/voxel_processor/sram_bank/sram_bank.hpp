@@ -5,6 +5,8 @@
 
 #include <cstdint>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <systemc>
@@ -56,6 +58,9 @@ class SramBank : public Chip {
     rvalue = 0;
     rsegment = 0;
     if (!cs) return;
+    if (address >= depth_)  // a selected bank's address comes from the AG's mapping: a model error
+      throw std::logic_error(std::string(name()) + ": address " + std::to_string(address) + " beyond the bank's " +
+                             std::to_string(depth_) + " words");
     std::uint32_t w = word(address);
     if (we_value || we_segment) {
       if (we_value) w = (w & ~kValueMask) | (static_cast<std::uint32_t>(wvalue) & kValueMask);
