@@ -154,17 +154,14 @@ class InPort : public PortBase {
     value_ = &source.read();
     ++source.readers_;
     source_ = &source;
-    group_ = group;
   }
   bool bound() const { return value_ != nullptr; }
   const T& read() const { return *value_; }
   const PortBase* driver() const override { return source_; }
-  const std::string& source_group() const { return group_; }
 
  private:
   const T* value_ = nullptr;
   const PortBase* source_ = nullptr;
-  std::string group_;
 };
 
 // N ports of one kind, one per bank or lane: make(i) builds port i (a port is neither copied nor
