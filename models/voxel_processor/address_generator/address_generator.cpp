@@ -181,7 +181,6 @@ void AddressGenerator::stage2(std::uint64_t issue) {
   if (!s.cv.valid()) return;
   const ControlVector::Access acc = s.cv.access();
   bool error = false;
-  s.own_point = false;
   if (acc == ControlVector::kNoAccess) {
     s.cv.set_flag(ControlVector::kError, false);
     return;
@@ -197,8 +196,7 @@ void AddressGenerator::stage2(std::uint64_t issue) {
     if (px.one_subcube & py.one_subcube & pz.one_subcube &&
         ((px.c[0].t + py.c[0].t + pz.c[0].t - processor_) & (geometry_.p - 1)) == 0) {
       s.region.fill(0);
-      s.all_own = true;
-      s.own_point = true;
+      s.all_own = true;  // the base voxel is own: the point stays in the own subcubes
       s.cv.set_flag(ControlVector::kError, false);
       return;
     }
@@ -208,8 +206,8 @@ void AddressGenerator::stage2(std::uint64_t issue) {
       s.region[static_cast<std::size_t>(b)] = static_cast<std::int8_t>(r);
       error |= r < 0;
     }
-    s.own_point = s.region[static_cast<std::size_t>(mux)] == 0;
-    s.out_of_subcube = !s.own_point && s.cv.flag(ControlVector::kRay) && s.cv.gradient_point() == 0;
+    const bool own_point = s.region[static_cast<std::size_t>(mux)] == 0;  // the base voxel is in an own subcube
+    s.out_of_subcube = !own_point && s.cv.flag(ControlVector::kRay) && s.cv.gradient_point() == 0;
   } else {
     s.region.fill(-1);
     int r = region_of(s.axis[0][0], s.axis[1][0], s.axis[2][0]);
@@ -235,7 +233,7 @@ void AddressGenerator::stage3(std::uint64_t issue) {
     s.cv.set_flag(ControlVector::kValid, false);
     return;
   }
-  if (s.cv.flag(ControlVector::kRay) && s.cv.gradient_point() == 0 && !s.own_point) {
+  if (s.out_of_subcube) {  // the stage-2 register's bit: the first point outside the own subcubes
     s.cv.set_flag(ControlVector::kEndOfSegment);
     segment_ended_ = true;
   }

@@ -110,8 +110,7 @@ class AddressGenerator : public Chip {
     std::array<std::int32_t, 3> base{};           // access coordinates (integer): the octet's base or the voxel
     std::array<std::array<AxisClass, 2>, 3> axis{};  // stage 2: the base and base + 1 along each axis
     std::array<std::int8_t, kBankCount> region{};  // -1 not stored, 0 own, 1..26 shell subvolume + 1
-    bool own_point = false;                        // the base voxel is in an own subcube
-    bool out_of_subcube = false;                   // stage-2 register: a ray's point left the own subcubes
+    bool out_of_subcube = false;                   // stage-2 register: a ray's point (centre) left the own subcubes
     bool all_own = false;                          // the whole octet is in one own subcube
   };
   Slot& slot(std::uint64_t t) { return slots_[t]; }

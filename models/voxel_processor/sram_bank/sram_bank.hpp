@@ -58,9 +58,7 @@ class SramBank : public Chip {
     rvalue = 0;
     rsegment = 0;
     if (!cs) return;
-    if (address >= depth_)  // a selected bank's address comes from the AG's mapping: a model error
-      throw std::logic_error(std::string(name()) + ": address " + std::to_string(address) + " beyond the bank's " +
-                             std::to_string(depth_) + " words");
+    check(address);
     std::uint32_t w = word(address);
     if (we_value || we_segment) {
       if (we_value) w = (w & ~kValueMask) | (static_cast<std::uint32_t>(wvalue) & kValueMask);
@@ -72,9 +70,11 @@ class SramBank : public Chip {
     rsegment = segment_of(w);
   }
   // A read cycle (no write enable), the same as access() without a branch on the chip select
-  // (a deselected bank's address lines may hold anything; its data lines read zero).
+  // (a deselected bank's address lines hold the last address R3 drove on them, always one of
+  // the bank's; its data lines read zero).
   void read(std::uint32_t address, bool cs, VoxelValue& rvalue, SegmentNumber& rsegment) {
-    const std::uint32_t w = word(address < depth_ ? address : 0) & (0u - static_cast<std::uint32_t>(cs));
+    check(address);
+    const std::uint32_t w = word(address) & (0u - static_cast<std::uint32_t>(cs));
     rvalue = value_of(w);
     rsegment = segment_of(w);
   }
@@ -92,6 +92,12 @@ class SramBank : public Chip {
   // A bank word is 20 bits (3.3): the 12-bit value in bits 0..11, the segment number above it,
   // kept in 3 bytes per word (the memory a bank of the real machine has).
   static constexpr std::uint32_t kValueMask = (1u << kValueBits) - 1;
+  // The AG's mapping never makes an address beyond the bank: one that is, is a model error.
+  void check(std::uint32_t address) const {
+    if (address >= depth_)
+      throw std::logic_error(std::string(name()) + ": address " + std::to_string(address) + " beyond the bank's " +
+                             std::to_string(depth_) + " words");
+  }
   static VoxelValue value_of(std::uint32_t w) { return static_cast<VoxelValue>(w & kValueMask); }
   static SegmentNumber segment_of(std::uint32_t w) { return static_cast<SegmentNumber>(w >> kValueBits); }
   std::size_t index_;
