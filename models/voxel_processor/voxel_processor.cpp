@@ -390,13 +390,9 @@ void VoxelProcessor::step() {
     r3_.clock();  // stage 4: R3 drives the banks
     const MemoryCommand& cmd = r3_.q.read();
     if (snap) snap->r3 = cmd;
-    if (cmd.cs) {
-      vi_.drive_store(t);
-      si_.drive_store(t);
-      for (SramBank* bank : bank_) bank->cycle();
-    } else {  // no bank selected: the data lines carry nothing
-      for (SramBank* bank : bank_) bank->dataOut.write(BankWord{});
-    }
+    vi_.drive_store(t);
+    si_.drive_store(t);
+    for (SramBank* bank : bank_) bank->cycle();  // a deselected bank drives zero
     vi_.memory_input(t);
     si_.memory_input(t);
     if (snap) {
