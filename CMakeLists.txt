@@ -73,8 +73,15 @@ add_library(div2a_golden
 target_link_libraries(div2a_golden PUBLIC div2a_common glm::glm)
 target_compile_options(div2a_golden PRIVATE ${DIV2A_WARNINGS})
 
-# The SystemC voxel processor: three chips, R3, eight banks, ports P0/P1. It never links the
-# golden reference.
+# The loosely-timed voxel processor (evaluation level 3, docs/scheduler.md): its records from the
+# golden reference, its time from the paper's blocking formulas. The only part of the voxel
+# processor that links the golden reference (test structure.cycle_exact_without_golden).
+add_library(div2a_vp_loosely_timed models/voxel_processor/loosely_timed/loosely_timed.cpp)
+target_link_libraries(div2a_vp_loosely_timed PUBLIC div2a_golden PkgConfig::SYSTEMC)
+target_compile_options(div2a_vp_loosely_timed PRIVATE ${DIV2A_WARNINGS})
+
+# The SystemC voxel processor: three chips, R3, eight banks, ports P0/P1. Its stages never call
+# the golden reference (only the loosely-timed evaluation above does).
 add_library(div2a_voxel_processor
   models/voxel_processor/address_generator/address_generator.cpp
   models/voxel_processor/voxel_interpolator/voxel_interpolator.cpp
@@ -88,7 +95,7 @@ add_library(div2a_voxel_processor
   models/output/gtkwave_layout.cpp
   models/output/trace_events.cpp
   models/timing/memory_path.cpp)
-target_link_libraries(div2a_voxel_processor PUBLIC div2a_common PkgConfig::SYSTEMC)
+target_link_libraries(div2a_voxel_processor PUBLIC div2a_common div2a_vp_loosely_timed PkgConfig::SYSTEMC)
 target_compile_options(div2a_voxel_processor PRIVATE ${DIV2A_WARNINGS})
 if(DIV2A_NO_TRACING)
   target_compile_definitions(div2a_voxel_processor PUBLIC DIV2A_NO_TRACING)
@@ -236,6 +243,7 @@ if(DIV2A_BUILD_TESTS)
     testbench/test_vp_ports.cpp
     testbench/test_vp_waveforms.cpp
     testbench/test_vp_evaluation.cpp
+    testbench/test_vp_loosely_timed.cpp
     testbench/test_load_cache.cpp
     testbench/test_gtkwave_layout.cpp
     testbench/test_clocking.cpp

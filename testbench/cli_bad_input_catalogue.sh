@@ -78,8 +78,16 @@ scen perspective_number '{"view": {"perspective": 1}}' "view.perspective: must b
 scen latency_string '{"link": {"latency_ns": "fast"}}' 'link.latency_ns: must be a number from 0 to 1e+09 (got "fast")'
 scen r3_unknown '{"voxel_processor": {"r3": "outside"}}' 'voxel_processor.r3: must be one of external, inside (got "outside")'
 scen corner_number '{"voxel_processor": {"corner": 1}}' "voxel_processor.corner: must be one of max, typical, min (got 1)"
-scen evaluation_unknown '{"voxel_processor": {"evaluation": "exact"}}' 'voxel_processor.evaluation: must be one of fast, per_cycle (got "exact")'
-scen evaluation_number '{"voxel_processor": {"evaluation": 2}}' "voxel_processor.evaluation: must be one of fast, per_cycle (got 2)"
+scen evaluation_unknown '{"voxel_processor": {"evaluation": "exact"}}' 'voxel_processor.evaluation: must be one of fast, per_cycle, loosely_timed (got "exact")'
+scen evaluation_number '{"voxel_processor": {"evaluation": 2}}' "voxel_processor.evaluation: must be one of fast, per_cycle, loosely_timed (got 2)"
+# The loosely-timed level has no stages, banks or controllers: what needs them is refused by its key.
+lt_why="is not available with voxel_processor.evaluation loosely_timed (no stages, banks or controllers there; use fast)"
+scen lt_vcd '{"voxel_processor": {"evaluation": "loosely_timed"}, "trace": {"vcd": true}}' "trace.vcd: $lt_why"
+scen lt_lockstep '{"voxel_processor": {"evaluation": "loosely_timed"}, "checks": {"lockstep": true}}' "checks.lockstep: $lt_why"
+scen lt_memory_check '{"voxel_processor": {"evaluation": "loosely_timed"}, "checks": {"memory": true}}' "checks.memory: $lt_why"
+scen lt_bit_flip '{"voxel_processor": {"evaluation": "loosely_timed"}, "faults": {"sram_bit_flip": {"voxel": [1, 2, 3]}}}' "faults.sram_bit_flip: $lt_why"
+scen lt_upset '{"voxel_processor": {"evaluation": "loosely_timed"}, "faults": {"controller_upset": {}}}' "faults.controller_upset: $lt_why"
+scen lt_stuck_fifo '{"voxel_processor": {"evaluation": "loosely_timed"}, "faults": {"stuck_result_fifo": {}}}' "faults.stuck_result_fifo: $lt_why"
 scen arbitration '{"bus": {"arbitration": "lottery"}}' "bus.arbitration: must be one of fcfs, round-robin, fixed-priority"
 scen kind_unknown '{"volume": {"kind": "cube"}}' "volume.kind: must be one of head, sphere, marschner-lobb, smooth, random, nifti"
 scen p_too_big '{"machine": {"p": 256}}' "machine.p: must be from 1 to 128 (got 256)"

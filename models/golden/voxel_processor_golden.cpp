@@ -25,7 +25,15 @@ FixedPoint3 advance(const FixedPoint3& p, const FixedPoint3& d) {
 Voxel3 integer_part(const FixedPoint3& p) { return {coord_int(p.x), coord_int(p.y), coord_int(p.z)}; }
 
 GoldenVoxelProcessor::GoldenVoxelProcessor(const VoxelProcessorConfig& config, int processor)
-    : geometry_(make_geometry(config)), processor_(processor), memory_(geometry_.clen) {
+    : GoldenVoxelProcessor(config, processor, nullptr) {}
+
+GoldenVoxelProcessor::GoldenVoxelProcessor(const VoxelProcessorConfig& config, int processor, std::shared_ptr<Volume> memory)
+    : geometry_(make_geometry(config)),
+      processor_(processor),
+      memory_(memory ? std::move(memory) : std::make_shared<Volume>(geometry_.clen)) {
+  if (memory_->clen != geometry_.clen)
+    throw ConfigError("clen", "a shared memory of edge " + std::to_string(memory_->clen) + " for a volume of edge " +
+                                  std::to_string(geometry_.clen));
   if (processor < 0 || processor >= geometry_.p) {
     throw ConfigError("processor", "must be from 0 to p-1 = " + std::to_string(geometry_.p - 1) +
                                        " (got " + std::to_string(processor) + ")");
@@ -33,7 +41,7 @@ GoldenVoxelProcessor::GoldenVoxelProcessor(const VoxelProcessorConfig& config, i
   // Stored = own subcubes plus the two-voxel shell around each (the definite mapping decides only
   // where, not whether). Marked by dilation; a test holds it against locate() voxel by voxel.
   const int e = geometry_.clen + 2 * kPad;
-  stored_.assign(static_cast<std::size_t>(e) * e * e, 0);
+  stored_.assign((static_cast<std::size_t>(e) * e * e + 63) / 64, 0);
   const int n = geometry_.subcubes_per_axis, s = geometry_.sclen;
   for (int zs = 0; zs < n; ++zs)
     for (int ys = 0; ys < n; ++ys)
@@ -42,7 +50,7 @@ GoldenVoxelProcessor::GoldenVoxelProcessor(const VoxelProcessorConfig& config, i
         for (int z = zs * s - kPad; z < (zs + 1) * s + kPad; ++z)
           for (int y = ys * s - kPad; y < (ys + 1) * s + kPad; ++y)
             for (int x = xs * s - kPad; x < (xs + 1) * s + kPad; ++x)
-              stored_[(static_cast<std::size_t>(z + kPad) * e + (y + kPad)) * e + (x + kPad)] = 1;
+              set_stored((static_cast<std::size_t>(z + kPad) * e + (y + kPad)) * e + (x + kPad));
       }
   lut_.fill(LutEntry{});
 }
@@ -53,7 +61,7 @@ bool GoldenVoxelProcessor::octet_stored(const Voxel3& b) const {
       b.z + 1 >= e - kPad)
     return false;
   for (const Voxel3& v : octet(b))
-    if (!stored_[(static_cast<std::size_t>(v.z + kPad) * e + (v.y + kPad)) * e + (v.x + kPad)]) return false;
+    if (!is_stored((static_cast<std::size_t>(v.z + kPad) * e + (v.y + kPad)) * e + (v.x + kPad))) return false;
   return true;
 }
 
@@ -62,7 +70,7 @@ VoxelValue GoldenVoxelProcessor::sample(const FixedPoint3& p) const {
   OctetValues c{};
   for (int dz = 0; dz < 2; ++dz)
     for (int dy = 0; dy < 2; ++dy)
-      for (int dx = 0; dx < 2; ++dx) c[dz][dy][dx] = memory_.value_at(Voxel3{b.x + dx, b.y + dy, b.z + dz});
+      for (int dx = 0; dx < 2; ++dx) c[dz][dy][dx] = memory_->value_at(Voxel3{b.x + dx, b.y + dy, b.z + dz});
   return trilinear(c, coord_frac(p.x), coord_frac(p.y), coord_frac(p.z));
 }
 
@@ -104,7 +112,7 @@ void GoldenVoxelProcessor::point_record(const FixedPoint3& p, bool with_gradient
   r.value = sample(p);
   const Voxel3 nearest{b.x + nearest_offset(coord_frac(p.x)), b.y + nearest_offset(coord_frac(p.y)),
                        b.z + nearest_offset(coord_frac(p.z))};
-  r.segment = memory_.segment_at(nearest);
+  r.segment = memory_->segment_at(nearest);
   r.lut = lut_[r.segment];
   if (with_gradient) {
     const GradientDetail g = gradient(p);
@@ -158,15 +166,17 @@ void GoldenVoxelProcessor::ray(const Instruction& in, std::vector<ResultRecord>&
 
 void GoldenVoxelProcessor::store(const Instruction& in) {
   // A voxel that is neither own nor replicated here, or outside the data cube, is a no-op (3.8).
-  if (!memory_.inside(in.voxel)) return;
+  if (!memory_->inside(in.voxel)) return;
   if (!locate(geometry_, processor_, in.voxel)) return;
-  const std::size_t i = memory_.index(in.voxel);
-  if (in.op != Opcode::StoreSegment) memory_.value[i] = in.value;
-  if (in.op != Opcode::StoreValue) memory_.segment[i] = in.segment;
+  if (memory_.use_count() > 1) memory_ = std::make_shared<Volume>(*memory_);  // shared: this processor's own copy from now on
+  const std::size_t i = memory_->index(in.voxel);
+  if (in.op != Opcode::StoreSegment) memory_->value[i] = in.value;
+  if (in.op != Opcode::StoreValue) memory_->segment[i] = in.segment;
 }
 
 std::uint64_t GoldenVoxelProcessor::load(const Volume& volume) {
   std::uint64_t kept = 0;
+  if (memory_.use_count() > 1) memory_ = std::make_shared<Volume>(*memory_);
   Instruction in;
   in.op = Opcode::StoreBoth;
   for (int z = 0; z < volume.clen; ++z)
@@ -175,11 +185,24 @@ std::uint64_t GoldenVoxelProcessor::load(const Volume& volume) {
         in.voxel = Voxel3{x, y, z};
         const std::size_t i = volume.index(in.voxel);
         if (!locate(geometry_, processor_, in.voxel)) continue;  // the no-op a store would be
-        memory_.value[i] = static_cast<VoxelValue>(volume.value[i] & kValueMax);
-        memory_.segment[i] = volume.segment[i];
+        memory_->value[i] = static_cast<VoxelValue>(volume.value[i] & kValueMax);
+        memory_->segment[i] = volume.segment[i];
         ++kept;
       }
   return kept;
+}
+
+void GoldenVoxelProcessor::store_row(int y, int z, const std::uint32_t* words, int clen) {
+  const int c = geometry_.clen, e = c + 2 * kPad;
+  if (y < 0 || z < 0 || y >= c || z >= c) return;
+  if (memory_.use_count() > 1) memory_ = std::make_shared<Volume>(*memory_);
+  const std::size_t stored = (static_cast<std::size_t>(z + kPad) * e + (y + kPad)) * e + kPad;
+  const std::size_t row = memory_->index(Voxel3{0, y, z});
+  for (int x = 0; x < std::min(c, clen); ++x) {
+    if (!is_stored(stored + static_cast<std::size_t>(x))) continue;  // the no-op a store would be
+    memory_->value[row + static_cast<std::size_t>(x)] = static_cast<VoxelValue>(words[x] & kValueMax);
+    memory_->segment[row + static_cast<std::size_t>(x)] = static_cast<SegmentNumber>(words[x] >> kValueBits & 0xFF);
+  }
 }
 
 namespace {
@@ -206,8 +229,8 @@ void GoldenVoxelProcessor::execute(const Instruction& raw, std::vector<ResultRec
     case Opcode::ReadVoxel: {
       ResultRecord r;
       if (locate(geometry_, processor_, in.voxel)) {
-        r.value = memory_.value_at(in.voxel);
-        r.segment = memory_.segment_at(in.voxel);
+        r.value = memory_->value_at(in.voxel);
+        r.segment = memory_->segment_at(in.voxel);
         r.lut = lut_[r.segment];
       } else {
         r.flags = kFlagError;

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "common/config.hpp"
@@ -32,6 +33,8 @@ Voxel3 integer_part(const FixedPoint3& p);
 class GoldenVoxelProcessor {
  public:
   GoldenVoxelProcessor(const VoxelProcessorConfig& config, int processor);
+  // Reading `memory` from the start (share_memory), which must be a clen^3 volume.
+  GoldenVoxelProcessor(const VoxelProcessorConfig& config, int processor, std::shared_ptr<Volume> memory);
 
   // Runs one instruction and appends its result records (none for stores, LUT writes, etc).
   // Operands are taken as the port registers hold them (23-bit points, 11-bit voxel coordinates).
@@ -45,6 +48,11 @@ class GoldenVoxelProcessor {
   // Presents a whole volume voxel by voxel, as the DSP does with store-both instructions;
   // returns how many were kept (the others are no-ops).
   std::uint64_t load(const Volume& volume);
+  // The store-both instructions of one row of voxels (x = 0..clen-1 at y, z; each word the value
+  // in bits 11:0 and the segment in bits 19:12, as the central bus broadcasts them), kept as
+  // load() keeps them: the stored mask is locate()'s (a test holds it voxel by voxel). The
+  // loosely-timed voxel processor loads through it.
+  void store_row(int y, int z, const std::uint32_t* words, int clen);
 
   // Pieces of the instruction semantics, for tests.
   bool octet_stored(const Voxel3& base) const;
@@ -53,6 +61,12 @@ class GoldenVoxelProcessor {
   GradientDetail gradient(const FixedPoint3& p) const;
   // n: points of the segment from p on (until the first point outside the own subcubes).
   std::uint32_t segment_length(const FixedPoint3& p, const FixedPoint3& increment) const;
+
+  // Reads from `memory` from now on (the loosely-timed voxel processors of a machine share the
+  // volume the broadcast gave them all: loosely_timed/). Any voxel this processor stores must hold
+  // what a store would have put there.
+  void share_memory(std::shared_ptr<Volume> memory) { memory_ = std::move(memory); }
+  const std::shared_ptr<Volume>& memory() const { return memory_; }
 
   const Geometry& geometry() const { return geometry_; }
   int processor() const { return processor_; }
@@ -67,8 +81,15 @@ class GoldenVoxelProcessor {
 
   Geometry geometry_;
   int processor_;
-  Volume memory_;  // what this processor has stored (zero elsewhere)
-  std::vector<std::uint8_t> stored_;  // 1 where locate() gives an address (cache of the rule)
+  // What this processor has stored (zero elsewhere); or, shared (share_memory), a volume of which
+  // it reads only what it stores: octet_stored() and locate() decide before every read. A store
+  // into a shared memory first makes it this processor's own copy.
+  std::shared_ptr<Volume> memory_;
+  // A bit per voxel of the padded cube, 1 where locate() gives an address (a cache of the rule;
+  // bits, not bytes: 16 loosely-timed processors of a 256^3 volume would clear 281 MB of bytes).
+  std::vector<std::uint64_t> stored_;
+  bool is_stored(std::size_t i) const { return stored_[i >> 6] >> (i & 63) & 1u; }
+  void set_stored(std::size_t i) { stored_[i >> 6] |= std::uint64_t{1} << (i & 63); }
   std::array<LutEntry, kSegmentCount> lut_{};
   VoxelValue threshold_ = kValueMax;
 };

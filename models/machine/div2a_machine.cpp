@@ -77,6 +77,10 @@ Div2aMachine::Div2aMachine(sc_core::sc_module_name name, const MachineParams& pa
   bind(netlist_, central_processor_.iSocketBus, *bus_.tSocket[static_cast<std::size_t>(p)]);
   bind(netlist_, bus_.iSocketFrameBuffer, central_processor_.frame_buffer_unit.tSocket);
 
+  // The loosely-timed voxel processors keep one copy of the broadcast volume between them.
+  if (params_.vp_evaluation == vp::Evaluation::LooselyTimed)
+    for (int i = 1; i < p; ++i) ips_[static_cast<std::size_t>(i)]->voxel_processor.share_loosely_timed_memory(ips_[0]->voxel_processor);
+
   stats_.pixels = central_processor_.frame_buffer_unit.pixels();
   central_processor_.frame_buffer_unit.on_write = [this] { progress(); };
   for (auto& ip : ips_) ip->ray_tracing_processor().on_initiated = [this] { progress(); };

@@ -349,10 +349,12 @@ Scenario from_json(json root, const std::string& path, const std::vector<std::st
               : vp::R3Placement::External;
   const std::string corner = r.choice(q, "voxel_processor", "corner", "max", {"max", "typical", "min"});
   mp.corner = corner == "min" ? timing::Corner::Min : corner == "typical" ? timing::Corner::Typical : timing::Corner::Max;
-  // per_cycle: every stage every cycle, the fast evaluation's oracle, for checking (docs/scheduler.md).
-  mp.vp_evaluation = r.choice(q, "voxel_processor", "evaluation", "fast", {"fast", "per_cycle"}) == "per_cycle"
-                         ? vp::Evaluation::PerCycle
-                         : vp::Evaluation::Fast;
+  // per_cycle: every stage every cycle, the fast evaluation's oracle, for checking; loosely_timed:
+  // the golden's records with the blocking formulas' time, for fast exploration (docs/scheduler.md).
+  const std::string evaluation = r.choice(q, "voxel_processor", "evaluation", "fast", {"fast", "per_cycle", "loosely_timed"});
+  mp.vp_evaluation = evaluation == "per_cycle"       ? vp::Evaluation::PerCycle
+                     : evaluation == "loosely_timed" ? vp::Evaluation::LooselyTimed
+                                                     : vp::Evaluation::Fast;
   if (derive) mp.vp_clock_period_ns = timing::tmin_ns(mp.delays(), mp.r3, mp.corner, mp.sram_access_ns);
 
   const json& w = r.section(root, "view", {"pixels", "perspective", "azimuth_deg", "elevation_deg", "eye_distance", "step"});
@@ -567,7 +569,9 @@ Scenario from_json(json root, const std::string& path, const std::vector<std::st
 
   const json& ck = r.section(root, "checks", {"lockstep", "watchdog_us", "memory"});
   mp.checks.memory = r.boolean(ck, "checks", "memory", false);
-  mp.checks.lockstep = r.boolean(ck, "checks", "lockstep", true);
+  // The loosely-timed voxel processor has no controller copies to compare: the check is off there
+  // by default, and asking for it is refused below.
+  mp.checks.lockstep = r.boolean(ck, "checks", "lockstep", mp.vp_evaluation != vp::Evaluation::LooselyTimed);
   mp.checks.watchdog_us = r.number(ck, "checks", "watchdog_us", 10000.0, 0.0, 1e9);
   if (mp.checks.watchdog_us > 0 && mp.checks.watchdog_us < machine::kMinWatchdogUs)
     r.fail("checks.watchdog_us", "must be 0 (off) or from 0.001 to 1e+09", &ck.at("watchdog_us"));
@@ -637,6 +641,18 @@ Scenario from_json(json root, const std::string& path, const std::vector<std::st
     s.on = true;
     s.processor = r.integer(o, "faults.stuck_result_fifo", "processor", 0, 0, pmax);
     s.at_ns = r.number(o, "faults.stuck_result_fifo", "at_us", 0.0, 0.0, 1e9) * 1e3;
+  }
+
+  // The loosely-timed level has no stages, banks or controllers (docs/scheduler.md, "Evaluation
+  // levels"): what needs them is refused, naming the key.
+  if (mp.vp_evaluation == vp::Evaluation::LooselyTimed) {
+    const std::string why = "is not available with voxel_processor.evaluation loosely_timed (no stages, banks or "
+                            "controllers there; use fast)";
+    if (sc.trace.vcd) r.fail("trace.vcd", why, &t.at("vcd"));
+    if (mp.checks.lockstep) r.fail("checks.lockstep", why, &ck.at("lockstep"));
+    if (mp.checks.memory) r.fail("checks.memory", why, &ck.at("memory"));
+    for (const char* k : {"sram_bit_flip", "controller_upset", "stuck_result_fifo"})
+      if (f.contains(k)) r.fail(std::string("faults.") + k, why, &f.at(k));
   }
 
   // A sequence renders its frames on one machine: a fault would strike only the first frame's

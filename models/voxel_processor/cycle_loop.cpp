@@ -7,6 +7,7 @@
 #include <string>
 #include <type_traits>
 
+#include "voxel_processor/loosely_timed/loosely_timed.hpp"
 #include "voxel_processor/tracing.hpp"
 
 namespace div2a::vp {
@@ -34,6 +35,7 @@ void VoxelProcessor::count_cycle(const IssueDecision& da, bool in_instruction, b
 }
 
 void VoxelProcessor::step() {
+  if (lt_) return void(lt_->advance(cycle_ + 1));
   if (upset_ && upset_->at == cycle_) {  // a single-event upset in one controller copy
     Controller& c = upset_->chip == 0 ? ag_.controller() : upset_->chip == 1 ? vi_.controller() : si_.controller();
     ControllerState& s = c.state_for_fault_injection();
@@ -147,6 +149,7 @@ void VoxelProcessor::catch_up(const sc_core::sc_time& now) {
   const std::int64_t target = static_cast<std::int64_t>(cycle_at(now));
   // Behind the pipeline (target < cycle_) it does nothing: a port access refuses that itself
   // (catch_up_access), a frame's end says so (finish_at).
+  if (lt_) return void(lt_->advance(std::max<std::int64_t>(target, static_cast<std::int64_t>(cycle_))));
   if (trace_ && cycle_ > trace_->last) close_tracing();  // past the waveform's window: skip idle cycles again
   while (static_cast<std::int64_t>(cycle_) < target) {
     const std::uint64_t gap = static_cast<std::uint64_t>(target) - cycle_;
@@ -175,6 +178,18 @@ void VoxelProcessor::catch_up_access(const sc_core::sc_time& now) {
 }
 
 bool VoxelProcessor::run_until_result(std::uint64_t max_cycles) {
+  if (lt_) {  // the same rule by events: stop at the first record, or when idle, or after max_cycles
+    const std::uint64_t limit = cycle_ + max_cycles;
+    while (lt_->result_count() == 0) {
+      if (cycle_ >= limit || lt_->idle()) {
+        timed_cycle_ = cycle_;
+        return false;
+      }
+      lt_->advance(limit, true, true);
+    }
+    timed_cycle_ = cycle_;
+    return true;
+  }
   for (std::uint64_t n = 0; vi_.result_count() == 0; ++n) {
     if (n == max_cycles || idle()) {  // idle: nothing will come without a new instruction
       timed_cycle_ = cycle_;

@@ -1,6 +1,8 @@
 // How a voxel processor is evaluated (docs/scheduler.md, "Evaluation levels"; the scenario key
-// voxel_processor.evaluation). Both levels give the same records, cycles, statistics and
-// waveform; testbench/test_vp_evaluation.cpp runs random streams through both.
+// voxel_processor.evaluation). The first two give the same records, cycles, statistics and
+// waveform (testbench/test_vp_evaluation.cpp runs random streams through both); the third gives
+// the same records with the time of the paper's formulas, its error against the second measured
+// (testbench/test_vp_loosely_timed.cpp, results/perf/loosely_timed.csv).
 #pragma once
 
 namespace div2a::vp {
@@ -8,6 +10,7 @@ namespace div2a::vp {
 enum class Evaluation {
   PerCycle,  // every stage every cycle, from the registers its access left the cycle before: the reference
   Fast,      // each access through stages 2-37 in the cycle it enters stage 1 (the default)
+  LooselyTimed,  // the golden reference's records, each instruction's time from the blocking formulas (loosely_timed/)
 };
 const char* evaluation_name(Evaluation e);
 

@@ -24,6 +24,7 @@ std::string stage_name(int k) { return "stage" + std::to_string(k); }
 }  // namespace
 
 void VoxelProcessor::enable_tracing(const std::string& path, std::uint64_t first, std::uint64_t last) {
+  refuse_loosely_timed("a waveform");
 #ifdef DIV2A_NO_TRACING
   throw std::logic_error("enable_tracing: this build has tracing compiled out (cmake -DDIV2A_NO_TRACING=ON); "
                          "use a normal build for waveforms");

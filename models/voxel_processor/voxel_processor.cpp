@@ -8,11 +8,14 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "voxel_processor/loosely_timed/loosely_timed.hpp"
 #include "voxel_processor/tracing.hpp"
 
 namespace div2a::vp {
 
-const char* evaluation_name(Evaluation e) { return e == Evaluation::PerCycle ? "per_cycle" : "fast"; }
+const char* evaluation_name(Evaluation e) {
+  return e == Evaluation::PerCycle ? "per_cycle" : e == Evaluation::LooselyTimed ? "loosely_timed" : "fast";
+}
 
 namespace {
 const Geometry& checked(const Geometry& g, const VoxelProcessorParams& p) {
@@ -53,7 +56,8 @@ VoxelProcessor::VoxelProcessor(sc_core::sc_module_name name, const VoxelProcesso
       r3_("r3", params.r3, ag_.commandOut.groups()) {
   for (int b = 0; b < kBankCount; ++b) {
     banks_.push_back(std::make_unique<SramBank>(("bank" + std::to_string(b)).c_str(), b, geometry_.bank_depth,
-                                                geometry_.address_bits, params.sram_access_ns));
+                                                geometry_.address_bits, params.sram_access_ns,
+                                                params.evaluation != Evaluation::LooselyTimed));
     bank_[static_cast<std::size_t>(b)] = banks_.back().get();
   }
   // The wires of figure 3.1 (and 3.7, 3.8): AG -> R3 -> banks; banks <-> VI (value lines) and SI
@@ -84,6 +88,9 @@ VoxelProcessor::VoxelProcessor(sc_core::sc_module_name name, const VoxelProcesso
     if (c.from.empty()) throw std::logic_error(std::string(this->name()) + ": " + c.to + " is not bound");
   per_cycle_ = params.evaluation == Evaluation::PerCycle;
   idle_skip_ = !per_cycle_;
+  if (params.evaluation == Evaluation::LooselyTimed)
+    lt_ = std::make_unique<LooselyTimedPipeline>(params.memory, params.processor, params.instruction_fifo_depth,
+                                                 params.result_fifo_depth, cycle_, stats_);
   ag_.set_fifo_depth(params.instruction_fifo_depth);
   vi_.set_fifo_depths(params.instruction_fifo_depth, params.result_fifo_depth);
   si_.set_fifo_depths(params.instruction_fifo_depth, params.result_fifo_depth);
@@ -97,11 +104,28 @@ VoxelProcessor::~VoxelProcessor() {
   }
 }
 
+bool VoxelProcessor::instruction_fifo_full() const { return lt_ ? lt_->instruction_fifo_full() : ag_.fifo_full(); }
+int VoxelProcessor::instruction_count() const { return lt_ ? lt_->instruction_count() : ag_.fifo_count(); }
+int VoxelProcessor::result_count() const { return lt_ ? lt_->result_count() : vi_.result_count(); }
+bool VoxelProcessor::held() const { return lt_ ? lt_->held() : ag_.holdIn.read(); }
+ResultRecord VoxelProcessor::lt_result_head() const { return lt_->result_count() ? lt_->result_head() : ResultRecord{}; }
+bool VoxelProcessor::lt_flush() { return lt_->flush(); }
+bool VoxelProcessor::lt_idle() const { return lt_->idle(); }
+void VoxelProcessor::share_loosely_timed_memory(VoxelProcessor& with) {
+  if (!lt_ || !with.lt_) throw std::logic_error(std::string(name()) + ": only loosely-timed voxel processors share a memory");
+  lt_->share_memory(*with.lt_);
+}
+void VoxelProcessor::set_issue_log(std::vector<IssueEvent>* log) {
+  issue_log_ = log;
+  if (lt_) lt_->set_issue_log(log);
+}
+
 bool VoxelProcessor::push(const Instruction& in) {
   if (in.op == Opcode::FifoClock) {
     flush();
     return true;
   }
+  if (lt_) return lt_->push(in);
   if (ag_.fifo_full()) return false;
   // The interface is distributed over the chips (3.2): each latches the operand fields it uses.
   const FixedPoint3 p{wrap_coord(in.point.x), wrap_coord(in.point.y), wrap_coord(in.point.z)};
@@ -149,7 +173,8 @@ std::uint64_t VoxelProcessor::store_volume(const Volume& volume) {
 std::uint64_t VoxelProcessor::store_row(int y, int z, const std::uint32_t* words, int clen) {
   auto value_of = [&](int x) { return static_cast<VoxelValue>(words[x] & kValueMax); };
   auto segment_of = [&](int x) { return static_cast<SegmentNumber>(words[x] >> kValueBits & 0xFF); };
-  const bool bulk = ag_.fifo_count() == 0 && !ag_.controller().state().busy && (idle() || only_stores_in_flight_);
+  if (lt_ && lt_->instruction_count() == 0) return lt_->store_row(y, z, words, clen);
+  const bool bulk = !lt_ && ag_.fifo_count() == 0 && !ag_.controller().state().busy && (idle() || only_stores_in_flight_);
   if (stores_skip_banks_ && (!bulk || trace_ || per_cycle_))
     throw std::logic_error(std::string(name()) +
                            ": a reused loading's row would go through the stages (work in flight, a waveform or the "
@@ -192,9 +217,32 @@ std::uint64_t VoxelProcessor::store_row(int y, int z, const std::uint32_t* words
   return n;
 }
 
-void VoxelProcessor::inject_controller_upset(int chip, std::uint64_t at, int bit) { upset_ = Upset{chip, at, bit}; }
+void VoxelProcessor::refuse_loosely_timed(const char* what) const {
+  if (lt_)
+    throw std::logic_error(std::string(name()) + ": " + what +
+                           " at the loosely-timed evaluation, which has no stages, banks or controllers (use fast or "
+                           "per_cycle)");
+}
+
+void VoxelProcessor::inject_controller_upset(int chip, std::uint64_t at, int bit) {
+  refuse_loosely_timed("a controller upset");
+  upset_ = Upset{chip, at, bit};
+}
+
+void VoxelProcessor::inject_stuck_result_fifo(std::uint64_t at) {
+  refuse_loosely_timed("a stuck result FIFO");
+  stuck_fifo_at_ = at;
+}
+
+void VoxelProcessor::set_lockstep_check(bool on) {
+  if (on) refuse_loosely_timed("the lockstep check");
+  lockstep_check_ = on;
+}
+
+std::uint64_t VoxelProcessor::estimated_bank_reads() const { return lt_ ? lt_->estimated_bank_reads() : 0; }
 
 bool VoxelProcessor::inject_sram_bit_flip(const Voxel3& v, int bit, int& bank, std::uint32_t& address) {
+  refuse_loosely_timed("an SRAM bit flip");
   if (!ag_.store_address({v.x, v.y, v.z}, bank, address)) return false;
   const std::string why = sram_bit_flip_refusal(v);
   if (!why.empty()) throw std::logic_error(why);
@@ -218,6 +266,7 @@ const char* access_name(const ControlVector& cv) {
 std::string VoxelProcessor::sram_bit_flip_refusal(const Voxel3& v) const {
   int bank = 0;
   std::uint32_t address = 0;
+  if (lt_) return std::string(name()) + ": an SRAM bit flip at the loosely-timed evaluation, which has no banks";
   if (per_cycle_ || !ag_.store_address({v.x, v.y, v.z}, bank, address)) return {};
   for (std::uint64_t d = 1; d <= t_ && before_stage(t_ - d, kStageMemory); ++d) {
     const ControlVector cv = ag_.cv_of(t_ - d);  // after stage 3: nulled, an error or a segment's end access no bank
@@ -239,6 +288,11 @@ std::string VoxelProcessor::sram_bit_flip_refusal(const Voxel3& v) const {
 }
 
 std::string VoxelProcessor::peek_refusal(Peek what) const {
+  if (lt_)
+    return std::string(name()) + ": a peek at the " +
+           (what == Peek::Threshold ? "threshold register" : what == Peek::Lut ? "lookup table" : "banks") +
+           " at the loosely-timed evaluation, whose functional model runs each instruction when it arrives (use fast "
+           "or per_cycle)";
   if (per_cycle_) return {};
   const int stage = what == Peek::Threshold ? kStageThreshold : what == Peek::Lut ? kStageLut : kStageMemory;
   for (std::uint64_t d = 1; d <= t_ && before_stage(t_ - d, stage); ++d) {

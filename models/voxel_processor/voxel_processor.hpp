@@ -75,6 +75,8 @@ struct LockstepMismatch {
   std::string what;
 };
 
+class LooselyTimedPipeline;  // loosely_timed/: evaluation level 3
+
 class VoxelProcessor : public sc_core::sc_module {
   ProcessorInterface interface_;  // made first: the ports are the module's first children
 
@@ -87,15 +89,16 @@ class VoxelProcessor : public sc_core::sc_module {
   ~VoxelProcessor() override;
 
   // ---- Direct interface (what a port write of the OPCODE register does) ----
-  bool instruction_fifo_full() const { return ag_.fifo_full(); }
-  int instruction_count() const { return ag_.fifo_count(); }
+  bool instruction_fifo_full() const;
+  int instruction_count() const;
   // Copies the operands into the three chips' FIFO copies; false when the FIFO is full.
   // FifoClock is executed at once (no pipeline cycle).
   bool push(const Instruction& in);
-  int result_count() const { return vi_.result_count(); }
+  int result_count() const;
   // The head of the result FIFOs (both halves); a zero record when empty.
   ResultRecord result_head() const {
     ResultRecord r;
+    if (lt_) return lt_result_head();
     if (vi_.result_count() == 0) return r;
     const ViRecord& v = vi_.result_head();
     const SiRecord& s = si_.result_head();
@@ -109,6 +112,7 @@ class VoxelProcessor : public sc_core::sc_module {
     return r;
   }
   bool flush() {  // false when empty
+    if (lt_) return lt_flush();
     if (vi_.result_count() == 0) return false;
     vi_.flush_result();
     si_.flush_result();
@@ -136,6 +140,8 @@ class VoxelProcessor : public sc_core::sc_module {
   // its writes: a row that would go through the stages (work in flight, a waveform, the
   // per-cycle evaluation) is refused.
   void set_stores_skip_banks(bool on) { stores_skip_banks_ = on; }
+  // Both loosely timed: this processor reads the volume `with` received (LooselyTimedPipeline::share_memory).
+  void share_loosely_timed_memory(VoxelProcessor& with);
 
   // ---- The cycle loop ----
   void step();
@@ -144,11 +150,12 @@ class VoxelProcessor : public sc_core::sc_module {
   }
   // True when nothing is waiting or in flight (results may still be in the result FIFOs).
   bool idle() const {
+    if (lt_) return lt_idle();
     return ag_.fifo_count() == 0 && !ag_.controller().state().busy &&
            (!ever_issued_ || t_ >= last_access_t_ + kStageFifoWrite);
   }
   // The last cycle held every stage (the result FIFO took no record): the hold wire to the AG.
-  bool held() const { return ag_.holdIn.read(); }
+  bool held() const;
   // Runs the clock up to simulated time `now` (a port access at that time sees the pipeline there).
   void catch_up(const sc_core::sc_time& now);
   // A port access at `now` (the processor interface): catch_up(now), and refused (std::logic_error
@@ -187,13 +194,18 @@ class VoxelProcessor : public sc_core::sc_module {
   }
 
   // ---- Observation, checking, faults ----
-  void set_issue_log(std::vector<IssueEvent>* log) { issue_log_ = log; }
-  void set_lockstep_check(bool on) { lockstep_check_ = on; }
+  void set_issue_log(std::vector<IssueEvent>* log);
+  // The fault injections, the lockstep check, the peeks and the waveform need the stages: the
+  // loosely-timed evaluation refuses them (std::logic_error naming it).
+  void set_lockstep_check(bool on);
   // Idle stretches between port accesses are skipped in one step (on by default; the results and
   // cycles are the same, which a test checks with it off).
   // (The per-cycle evaluation never skips: it evaluates every stage of every cycle.)
   void set_idle_skip(bool on) { idle_skip_ = on && !per_cycle_; }
-  Evaluation evaluation() const { return per_cycle_ ? Evaluation::PerCycle : Evaluation::Fast; }
+  Evaluation evaluation() const { return params_.evaluation; }
+  // The loosely-timed evaluation's estimate of the frame's SRAM reads (its banks are not used;
+  // the energy model adds it); 0 at the other levels, whose banks count their own.
+  std::uint64_t estimated_bank_reads() const;
   const std::optional<LockstepMismatch>& lockstep_mismatch() const { return mismatch_; }
   // Flips bit `bit` of the controller state of chip 0 (AG), 1 (VI) or 2 (SI) before cycle `at`.
   void inject_controller_upset(int chip, std::uint64_t at, int bit);
@@ -209,7 +221,7 @@ class VoxelProcessor : public sc_core::sc_module {
   bool inject_sram_bit_flip(const Voxel3& voxel, int bit, int& bank, std::uint32_t& address);
   std::string sram_bit_flip_refusal(const Voxel3& voxel) const;
   // From cycle `at` on the result FIFO accepts no record (its write enable stuck): the pipeline holds.
-  void inject_stuck_result_fifo(std::uint64_t at) { stuck_fifo_at_ = at; }
+  void inject_stuck_result_fifo(std::uint64_t at);
   bool result_fifo_stuck() const { return cycle_ >= stuck_fifo_at_; }
   SramBank& bank(int b) { return *banks_[static_cast<std::size_t>(b)]; }
   const SramBank& bank(int b) const { return *banks_[static_cast<std::size_t>(b)]; }
@@ -263,6 +275,10 @@ class VoxelProcessor : public sc_core::sc_module {
 
  private:
   void skip_idle_cycles(std::uint64_t n);
+  void refuse_loosely_timed(const char* what) const;
+  ResultRecord lt_result_head() const;
+  bool lt_flush();
+  bool lt_idle() const;
   void count_cycle(const IssueDecision& da, bool in_instruction, bool waiting);  // the statistics of a pipeline cycle
   void per_cycle_pipeline();  // per_cycle.cpp: one pipeline cycle, every stage
   void trace_stage(int stage, std::uint64_t issue);  // per_cycle.cpp: what the stage computed, for the waveform
@@ -306,6 +322,7 @@ class VoxelProcessor : public sc_core::sc_module {
   bool lockstep_check_ = false;
   bool idle_skip_ = true;
   bool per_cycle_ = false;
+  std::unique_ptr<LooselyTimedPipeline> lt_;  // the loosely-timed evaluation, instead of the stages
   std::array<bool, kSlotRing> traced_any_{};  // per-cycle waveform: a chip's stage 1 held this access
   std::optional<LockstepMismatch> mismatch_;
   struct Upset {

@@ -27,7 +27,10 @@ class SramBank : public Chip {
   InPort<SegmentNumber> storeSegmentIn;
   OutPort<BankWord> dataOut;
 
-  SramBank(sc_core::sc_module_name name, int index, std::uint32_t depth, int address_bits, double access_time_ns)
+  // Without storage (the loosely-timed evaluation, which reads the golden's memory instead) the
+  // bank keeps its pins and counters and refuses every read of its words.
+  SramBank(sc_core::sc_module_name name, int index, std::uint32_t depth, int address_bits, double access_time_ns,
+           bool storage = true)
       : Chip(name),
         commandIn(*this, "command_from_r3", {{"address, CS, WE value, WE segment", address_bits + 3}}),
         storeValueIn(*this, "store_value_from_vi", {}),
@@ -35,7 +38,7 @@ class SramBank : public Chip {
         dataOut(*this, "data_to_vi_si", {{"value lines", kValueBits}, {"segment lines", kSegmentBits}}),
         index_(static_cast<std::size_t>(index)),
         select_bit_(static_cast<std::uint8_t>(1u << index)),
-        bytes_(3 * static_cast<std::size_t>(depth) + 1, 0),
+        bytes_(storage ? 3 * static_cast<std::size_t>(depth) + 1 : 0, 0),
         depth_(depth),
         access_time_ns_(access_time_ns) {}
 
@@ -90,17 +93,20 @@ class SramBank : public Chip {
   std::uint64_t reads() const { return reads_; }
   std::uint64_t writes() const { return writes_; }
   // Test and fault-injection access to the array (a bit flip in a bank).
-  VoxelValue peek_value(std::uint32_t a) const { return value_of(word(a)); }
-  SegmentNumber peek_segment(std::uint32_t a) const { return segment_of(word(a)); }
+  VoxelValue peek_value(std::uint32_t a) const { return value_of(checked_word(a)); }
+  SegmentNumber peek_segment(std::uint32_t a) const { return segment_of(checked_word(a)); }
   void poke_value(std::uint32_t a, VoxelValue v) { set_word(a, (word(a) & ~kValueMask) | (v & kValueMask)); }
   // Bits 0..11 are the value, 12..19 the segment number of the word.
-  void flip_bit(std::uint32_t a, int bit) { set_word(a, word(a) ^ 1u << bit); }
+  void flip_bit(std::uint32_t a, int bit) { set_word(a, checked_word(a) ^ 1u << bit); }
   // The array and its access counts, to give a later bank the same loading (simulation/load_cache.hpp).
   struct Contents {
     std::vector<std::uint8_t> bytes;
     std::uint64_t reads = 0, writes = 0;
   };
-  Contents contents() const { return Contents{bytes_, reads_, writes_}; }
+  Contents contents() const {
+    checked_word(0);
+    return Contents{bytes_, reads_, writes_};
+  }
   // Only into a bank nothing has accessed yet, of the same depth (a model error otherwise).
   void restore(const Contents& c) {
     if (c.bytes.size() != bytes_.size() || reads_ != 0 || writes_ != 0)
@@ -119,6 +125,11 @@ class SramBank : public Chip {
     if (address >= depth_)
       throw std::logic_error(std::string(name()) + ": address " + std::to_string(address) + " beyond the bank's " +
                              std::to_string(depth_) + " words");
+  }
+  std::uint32_t checked_word(std::uint32_t a) const {  // the slow paths: peeks, faults, copies
+    if (bytes_.empty())
+      throw std::logic_error(std::string(name()) + ": a bank without storage (the loosely-timed evaluation) has no words to read");
+    return word(a);
   }
   static VoxelValue value_of(std::uint32_t w) { return static_cast<VoxelValue>(w & kValueMask); }
   static SegmentNumber segment_of(std::uint32_t w) { return static_cast<SegmentNumber>(w >> kValueBits); }
