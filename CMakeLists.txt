@@ -294,6 +294,8 @@ if(DIV2A_BUILD_TESTS)
   target_link_libraries(float_renderer_alone PRIVATE div2a_float_renderer div2a_volume)
   target_compile_options(float_renderer_alone PRIVATE ${DIV2A_WARNINGS})
   add_test(NAME float_renderer.links_alone COMMAND float_renderer_alone)
+  add_test(NAME structure.cycle_exact_without_golden COMMAND bash
+           ${CMAKE_CURRENT_SOURCE_DIR}/testbench/structure_cycle_exact_without_golden.sh ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME cli.voxel_processor_check COMMAND div2a vp-check --set volume.clen=64 --set machine.p=4 --rays 64)
   add_test(NAME cli.scenario_validate COMMAND div2a validate ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/paper_machine.json)
   add_test(NAME cli.scenario_run COMMAND div2a run ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/small_test.json
