@@ -13,6 +13,7 @@
 #include "simulation/load_cache.hpp"
 #include "simulation/simulation.hpp"
 #include "simulation/sweep.hpp"
+#include "testbench/nifti_files.hpp"
 #include "testbench/temp_files.hpp"
 
 using namespace div2a;
@@ -171,4 +172,41 @@ TEST_CASE("loading done once: a sweep's points reuse the parent's loading, with 
     CHECK(slurp(t.path / "on" / "out" / (run + ".log")).find(said) != std::string::npos);
     CHECK(slurp(t.path / "off" / "out" / (run + ".log")).find(said) == std::string::npos);
   }
+}
+
+TEST_CASE("loading done once: a NIfTI file is read once while it stays the same file, again when it changes",
+          "[simulation][load_cache]") {
+  simulation::clear_load_cache();
+  TempDir t;
+  const std::string path = (t.path / "v.nii").string();
+  testbench::write(path, testbench::nifti(5, 4, 3, 4, false, [](std::size_t i) { return static_cast<double>(i); }));
+  const Samples a = simulation::nifti_samples(path, true);
+  REQUIRE(a.nx == 5);
+  REQUIRE(a.values.size() == 60);
+  CHECK(a.values[59] == 59.0);
+  CHECK(simulation::load_cache_counts().nifti_reused == 0);
+  const Samples b = simulation::nifti_samples(path, true);
+  CHECK(simulation::load_cache_counts().nifti_reused == 1);
+  CHECK(b.values == a.values);
+  CHECK(simulation::nifti_samples(path, false).values == a.values);  // not reusing: read, not counted
+  CHECK(simulation::load_cache_counts().nifti_reused == 1);
+  // The same size, other samples, written later: the identity (modification time, or the inode of a
+  // new file) differs, so it is read again.
+  const std::string tmp = path + ".new";
+  testbench::write(tmp, testbench::nifti(5, 4, 3, 4, false, [](std::size_t i) { return static_cast<double>(100 - i); }));
+  fs::rename(tmp, path);
+  const Samples c = simulation::nifti_samples(path, true);
+  CHECK(simulation::load_cache_counts().nifti_reused == 1);
+  CHECK(c.values[0] == 100.0);
+  // Two files kept (a volume and its labels): both reused, each its own.
+  const std::string labels = (t.path / "l.nii").string();
+  testbench::write(labels, testbench::nifti(5, 4, 3, 2, false, [](std::size_t i) { return static_cast<double>(i % 3); }));
+  const Samples l = simulation::nifti_samples(labels, true);
+  CHECK(simulation::nifti_samples(path, true).values == c.values);
+  CHECK(simulation::nifti_samples(labels, true).values == l.values);
+  CHECK(simulation::load_cache_counts().nifti_reused == 3);
+  // A missing file is read_nifti's error, not a kept copy.
+  fs::remove(path);
+  CHECK_THROWS_WITH(simulation::nifti_samples(path, true), Catch::Contains("cannot open"));
+  simulation::clear_load_cache();
 }

@@ -1,5 +1,7 @@
 #include "simulation/load_cache.hpp"
 
+#include <sys/stat.h>
+
 #include <exception>
 #include <memory>
 
@@ -81,6 +83,52 @@ Volume generated_volume(const scenario::VolumeSpec& spec, int clen, bool reuse) 
   return g.volume;
 }
 
+namespace {
+struct FileIdentity {
+  dev_t device = 0;
+  ino_t inode = 0;
+  off_t size = 0;
+  long long mtime_ns = 0;
+  bool operator==(const FileIdentity& o) const {
+    return device == o.device && inode == o.inode && size == o.size && mtime_ns == o.mtime_ns;
+  }
+};
+struct KeptSamples {
+  std::string path;
+  FileIdentity identity;
+  Samples samples;
+};
+std::vector<KeptSamples>& kept_samples() {
+  static std::vector<KeptSamples> k;
+  return k;
+}
+bool identity_of(const std::string& path, FileIdentity& id) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return false;
+  id = FileIdentity{st.st_dev, st.st_ino, st.st_size,
+                    static_cast<long long>(st.st_mtim.tv_sec) * 1000000000LL + st.st_mtim.tv_nsec};
+  return true;
+}
+}  // namespace
+
+Samples nifti_samples(const std::string& path, bool reuse) {
+  FileIdentity id;
+  if (!reuse || !identity_of(path, id)) return read_nifti(path);  // read_nifti names what is wrong
+  std::vector<KeptSamples>& k = kept_samples();
+  for (const KeptSamples& e : k)
+    if (e.path == path && e.identity == id) {
+      ++counts().nifti_reused;
+      return e.samples;
+    }
+  Samples s = read_nifti(path);
+  FileIdentity after;  // a file rewritten while it was read is not kept
+  if (identity_of(path, after) && after == id) {
+    if (k.size() == 2) k.erase(k.begin());
+    k.push_back(KeptSamples{path, id, s});
+  }
+  return s;
+}
+
 bool load_voxel_memories(machine::Div2aMachine& m, const Prepared& pr) {
   if (!reusable(pr)) {
     m.load();
@@ -154,6 +202,7 @@ LoadCacheCounts load_cache_counts() { return counts(); }
 void clear_load_cache() {
   kept() = Kept{};
   generated() = Generated{};
+  kept_samples().clear();
   counts() = LoadCacheCounts{};
   last_prepared_point.clear();
 }

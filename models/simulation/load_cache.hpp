@@ -10,6 +10,7 @@
 
 #include "machine/div2a_machine.hpp"
 #include "simulation/simulation.hpp"
+#include "volume/volume_files.hpp"
 
 namespace div2a::simulation {
 
@@ -22,6 +23,12 @@ bool load_voxel_memories(machine::Div2aMachine& m, const Prepared& pr);
 // seed, clen: a generator is a function of them alone), and copied out for the next run that asks
 // for the same, when `reuse` (machine.reuse_loading). A paper-sized phantom takes seconds to make.
 Volume generated_volume(const scenario::VolumeSpec& spec, int clen, bool reuse);
+
+// A NIfTI file's samples read once (read_nifti): the last two files read are kept (a volume and
+// its label map), each with the file's identity (device, inode, size, modification time to the
+// nanosecond), and read again when the file is not the one kept, or when not `reuse`. A 181 x 217
+// x 181 .nii.gz takes about 0.5 s to inflate and parse.
+Samples nifti_samples(const std::string& path, bool reuse);
 
 // div2a sweep's parent, before it forks point `sets` of `file`: the point's loading, kept here so
 // that the point and the later ones with the same banks reuse it (copy-on-write in the children).
@@ -38,7 +45,7 @@ bool loading_can_be_prepared(const std::string& file, const std::vector<std::vec
 
 // For the tests: how many loadings were kept and how many reused in this process; empties it.
 struct LoadCacheCounts {
-  unsigned long kept = 0, reused = 0;
+  unsigned long kept = 0, reused = 0, nifti_reused = 0;
 };
 LoadCacheCounts load_cache_counts();
 void clear_load_cache();

@@ -150,7 +150,7 @@ Prepared prepare(const scenario::Scenario& sc, bool generate) {
   const std::string file = sc.file.empty() ? std::string("scenario") : sc.file;
   // A volume from files fixes clen; read it first, so that a bad file fails at once.
   if (vs.kind == "nifti") {
-    const Samples v = read_nifti(vs.file);
+    const Samples v = nifti_samples(vs.file, sc.reuse_loading);  // read once per process (load_cache.hpp)
     p.file_dims[0] = v.nx;
     p.file_dims[1] = v.ny;
     p.file_dims[2] = v.nz;
@@ -168,7 +168,7 @@ Prepared prepare(const scenario::Scenario& sc, bool generate) {
         p.warnings.push_back(file + ": render.threshold: " + std::to_string(threshold) + " is above the first segment edge " +
                              std::to_string(p.classification.edges[0]) + ": segment 1's values below it are previewed, not shaded");
     } else {
-      const Samples l = read_nifti(vs.labels);
+      const Samples l = nifti_samples(vs.labels, sc.reuse_loading);
       p.volume = make_volume(vs.file, v, &l, vs.labels, vs.remap_labels);
     }
     p.machine.memory.clen = p.volume.clen;
