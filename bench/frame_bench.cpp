@@ -4,6 +4,11 @@
 // volume (scenarios/mri_brain.json). Prints both wall times, their ratio and the peak memory
 // against the goal's budget (the voxel memory of all 16 processors plus the volume,
 // bench/bench_util.hpp); writes results/perf/frame.csv when given a path.
+//
+// bench_frame [CSV] [--evaluation NAME]: NAME is a value of the scenario key
+// voxel_processor.evaluation (default: the scenarios' own, `fast`), given to both scenarios
+// through the scenario loader, so that any level the loader knows is benched the same way and
+// an unknown one is refused with the loader's message; each row names its evaluation.
 #include <algorithm>
 #include <cstdio>
 #include <string>
@@ -18,7 +23,7 @@ using namespace div2a;
 
 namespace {
 struct Row {
-  std::string volume;
+  std::string volume, evaluation;
   bench::TimedFrame t;
   double simulated_ms = 0, budget_mb = 0;
 };
@@ -28,6 +33,7 @@ Row run(const std::string& name, const scenario::Scenario& sc) {
   const machine::MachineParams& mp = prepared.machine;
   Row row;
   row.volume = name;
+  row.evaluation = vp::evaluation_name(mp.vp_evaluation);
   row.t = bench::time_frame(prepared, [&](const machine::Div2aMachine& m) {
     row.simulated_ms = m.stats().frame_time.to_seconds() * 1e3;
   });
@@ -36,7 +42,7 @@ Row run(const std::string& name, const scenario::Scenario& sc) {
   const bool split = r.phases_split;
   const Geometry g = make_geometry(mp.memory);
   const double ratio = (r.load_s + r.frame_s) / r.golden_s, ratio_cpu = (r.load_cpu + r.frame_cpu) / r.golden_cpu;
-  std::printf("%s: 256^3, p 16, 256^2 pixels (%s)\n", name.c_str(),
+  std::printf("%s: 256^3, p 16, 256^2 pixels, evaluation %s (%s)\n", name.c_str(), row.evaluation.c_str(),
               r.bit_identical ? "bit-identical to the golden renderer" : "DIFFERENT from the golden renderer");
   std::printf("%-34s %10s %10s\n", "part", "wall s", "cpu s");
   std::printf("%-34s %10.3f %10.3f\n", "golden renderer", r.golden_s, r.golden_cpu);
@@ -56,11 +62,34 @@ Row run(const std::string& name, const scenario::Scenario& sc) {
 }  // namespace
 
 int sc_main(int argc, char** argv) {
-  const char* csv = argc > 1 ? argv[1] : nullptr;
+  const char* csv = nullptr;
+  std::vector<std::string> overrides;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--evaluation") {
+      if (i + 1 == argc) {
+        std::fprintf(stderr, "bench_frame: --evaluation needs a name (a value of voxel_processor.evaluation)\n");
+        return 2;
+      }
+      overrides.push_back("voxel_processor.evaluation=" + std::string(argv[++i]));
+    } else if (!csv && !a.empty() && a[0] != '-') {
+      csv = argv[i];
+    } else {
+      std::fprintf(stderr, "bench_frame: unknown argument %s (usage: bench_frame [CSV] [--evaluation NAME])\n", a.c_str());
+      return 2;
+    }
+  }
   const std::string scenarios = DIV2A_SOURCE_DIR "/scenarios/";
   std::vector<Row> rows;
-  rows.push_back(run("head phantom", scenario::load(scenarios + "paper_machine.json")));
-  const scenario::Scenario mri = scenario::load(scenarios + "mri_brain.json");
+  scenario::Scenario paper, mri;
+  try {
+    paper = scenario::load(scenarios + "paper_machine.json", overrides);
+    mri = scenario::load(scenarios + "mri_brain.json", overrides);
+  } catch (const scenario::ScenarioError& e) {
+    std::fprintf(stderr, "bench_frame: %s\n", e.what());
+    return 2;
+  }
+  rows.push_back(run("head phantom", paper));
   if (FILE* f = std::fopen(mri.volume.file.c_str(), "rb")) {
     std::fclose(f);
     rows.push_back(run("MRI brain (Colin27 + AAL)", mri));
@@ -76,14 +105,14 @@ int sc_main(int argc, char** argv) {
     }
     std::fprintf(f, "volume,golden_seconds,machine_load_seconds,machine_frame_seconds,ratio,ratio_frame_only,golden_cpu_seconds,"
                     "machine_load_cpu_seconds,machine_frame_cpu_seconds,ratio_cpu,simulated_frame_ms,"
-                    "golden_peak_mb,machine_peak_mb,budget_mb,machine_peak_over_budget,bit_identical\n");
+                    "golden_peak_mb,machine_peak_mb,budget_mb,machine_peak_over_budget,bit_identical,evaluation\n");
     for (const Row& row : rows) {
       const bench::TimedFrame& r = row.t;
-      std::fprintf(f, "%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.0f,%.0f,%.0f,%.3f,%s\n", row.volume.c_str(),
+      std::fprintf(f, "%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.0f,%.0f,%.0f,%.3f,%s,%s\n", row.volume.c_str(),
                    r.golden_s, r.load_s, r.frame_s, (r.load_s + r.frame_s) / r.golden_s, r.frame_s / r.golden_s,
                    r.golden_cpu, r.load_cpu, r.frame_cpu, (r.load_cpu + r.frame_cpu) / r.golden_cpu, row.simulated_ms,
                    r.golden_peak_mb, r.machine_peak_mb, row.budget_mb, r.machine_peak_mb / row.budget_mb,
-                   r.bit_identical ? "true" : "false");
+                   r.bit_identical ? "true" : "false", row.evaluation.c_str());
     }
     std::fclose(f);
   }

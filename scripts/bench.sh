@@ -1,19 +1,26 @@
 #!/usr/bin/env bash
 # Benchmarks (never part of the test run): prints tables and writes results/perf/*.csv.
 #   golden_throughput.csv  the golden voxel processor alone
-#   vp_throughput.csv      the SystemC voxel processor alone, tracing off and on
-#   frame.csv              the paper's frame: machine against golden, peak memory against its budget
+#   vp_throughput.csv      the SystemC voxel processor alone, tracing off and on, and the per-cycle
+#                          reference evaluation against the fast one on a prefix of each stream
+#   frame.csv              the paper's frame: machine against golden, peak memory against its budget, per evaluation
 #   scaling.csv            wall time, memory and work against p, clen and image size (one child per point)
 #   sweep_throughput.csv   div2a sweep: scenarios per minute with 1 and 2 jobs
+#   sweep_reuse.csv        div2a sweep of the paper's frame over 4 views: points per minute with and without
+#                          reusing the loading (machine.reuse_loading), alternating
 #   tracing_cost.csv       tracing off against a build without tracing (build-notrace)
 # DIV2A_BENCH_QUICK=1 makes the scaling benchmark smaller; DIV2A_BENCH_PAIRS (default 3) is the
-# number of alternating runs of the two builds in the tracing comparison.
+# number of alternating runs of the two builds in the tracing comparison and of the two sweeps in
+# the reuse comparison. DIV2A_BENCH_EVALUATIONS (default "fast") lists the voxel processor's
+# evaluations (voxel_processor.evaluation) the paper's frame is run with, one frame.csv row per
+# evaluation and volume (per_cycle takes minutes).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${DIV2A_BUILD_DIR:-$root/build}
 notrace=${DIV2A_NOTRACE_BUILD_DIR:-$root/build-notrace}
 perf=$root/results/perf
 pairs=${DIV2A_BENCH_PAIRS:-3}
+evaluations=${DIV2A_BENCH_EVALUATIONS:-fast}
 "$root/scripts/build.sh" >&2
 # The same build type as build.sh's (RelWithDebInfo: -O2 -g -DNDEBUG), so that the two builds
 # differ in the tracing test only; the tests need tracing and are left out.
@@ -31,7 +38,11 @@ echo; echo "== SystemC voxel processor alone"
 "$build/bench_vp_throughput" "$perf/vp_throughput.csv"
 
 echo; echo "== the paper's frame"
-"$build/bench_frame" "$perf/frame.csv"
+first=1
+for e in $evaluations; do
+  "$build/bench_frame" "$tmp/frame_$e.csv" --evaluation "$e"
+  if [ "$first" = 1 ]; then cat "$tmp/frame_$e.csv" > "$perf/frame.csv"; first=0; else tail -n +2 "$tmp/frame_$e.csv" >> "$perf/frame.csv"; fi
+done
 
 echo; echo "== scaling"
 "$build/bench_scaling" "$perf/scaling.csv"
@@ -52,6 +63,63 @@ for jobs in 1 2; do
   awk -v j="$jobs" -v r="$runs" -v f="$failed" -v a="$t0" -v b="$t1" 'BEGIN {
     s = b - a; printf "%d,%d,%d,%.3f,%.2f\n", j, r, f, s, r / s * 60 }' >> "$perf/sweep_throughput.csv"
 done
+
+echo; echo "== div2a sweep of the paper's frame: points per minute with and without reusing the loading ($pairs alternating pairs)"
+# The paper's frame (scenarios/paper_machine.json, the one source of it) swept over the azimuth:
+# every point needs the same banks. --jobs 2 as on the machine it was first measured on. Wall time
+# and the CPU time of the whole process tree (/usr/bin/time: the sweep waits for its children).
+for reuse in true false; do
+  /usr/bin/python3 - "$root/scenarios/paper_machine.json" "$reuse" > "$tmp/sweep_reuse_$reuse.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+s["name"] = "sweep reuse"
+s["purpose"] = "bench.sh: the paper's frame over four views, reuse_loading " + sys.argv[2]
+s.setdefault("machine", {})["reuse_loading"] = sys.argv[2] == "true"
+s["sweep"] = {"view.azimuth_deg": [10, 40, 70, 100]}
+json.dump(s, sys.stdout)
+PY
+done
+for i in $(seq 1 "$pairs"); do
+  for reuse in false true; do
+    out=$tmp/reuse_${reuse}_$i
+    mkdir -p "$out"
+    /usr/bin/time -f "%e %U %S" -o "$tmp/time_${reuse}_$i" \
+      "$build/div2a" sweep "$tmp/sweep_reuse_$reuse.json" --out "$out" --jobs 2 >/dev/null 2>&1 || true
+    # The points that say they reused (docs/simulation.md: a reused run's report says so).
+    reused=$({ grep -l "reused" "$out"/run*.log 2>/dev/null || true; } | wc -l)
+    points=$(($(wc -l < "$out/sweep.csv") - 1))
+    failed=$(grep -c ',failed,' "$out/sweep.csv" || true)
+    echo "$reuse $i $points $failed $reused $(cat "$tmp/time_${reuse}_$i") $(cut -d' ' -f1 /proc/loadavg)" >> "$tmp/reuse_runs"
+  done
+done
+# The two sweeps' CSVs and every run's stats.json are the same bytes when the results are the same.
+same=true
+for i in $(seq 1 "$pairs"); do
+  cmp -s "$tmp/reuse_false_$i/sweep.csv" "$tmp/reuse_true_$i/sweep.csv" || same=false
+  for f in "$tmp/reuse_false_$i"/run*/stats.json; do
+    cmp -s "$f" "$tmp/reuse_true_$i/${f#"$tmp/reuse_false_$i/"}" || same=false
+  done
+done
+# Per setting: the best wall and CPU seconds of the runs, and their spread ((slowest - fastest) / fastest).
+awk -v out="$perf/sweep_reuse.csv" -v same="$same" -v cores="$(nproc)" '
+  { r = $1; n[r]++; points[r] = $3; failed[r] += $4; reused[r] = $5; w = $6; c = $7 + $8
+    if (!(r in bw) || w < bw[r]) bw[r] = w; if (!(r in ww) || w > ww[r]) ww[r] = w
+    if (!(r in bc) || c < bc[r]) bc[r] = c; if (!(r in wc) || c > wc[r]) wc[r] = c
+    if (!(r in lo) || $9 < lo[r]) lo[r] = $9; if (!(r in hi) || $9 > hi[r]) hi[r] = $9 }
+  END {
+    print "reuse_loading,points,jobs,seconds,points_per_minute,note,cpu_seconds,points_per_cpu_minute,runs,spread_wall,spread_cpu,points_reused,failed,results_same" > out
+    printf "%-14s %6s %9s %11s %9s %13s %7s %7s %6s %6s\n", "reuse_loading", "points", "wall s", "points/min", "cpu s", "points/cpu min", "spread", "cpu spr", "reused", "failed"
+    for (k = 0; k < 2; ++k) {
+      r = k == 0 ? "false" : "true"
+      printf "%-14s %6d %9.2f %11.2f %9.2f %13.2f %6.1f%% %6.1f%% %6d %6d\n", r, points[r], bw[r], points[r] / bw[r] * 60, bc[r],
+             points[r] / bc[r] * 60, 100 * (ww[r] - bw[r]) / bw[r], 100 * (wc[r] - bc[r]) / bc[r], reused[r], failed[r]
+      printf "%s,%d,2,%.2f,%.2f,%s,%.2f,%.2f,%d,%.4f,%.4f,%d,%d,%s\n", r, points[r], bw[r], points[r] / bw[r] * 60,
+             "best of " n[r] " alternating runs; " cores "-core machine; load average " lo[r] "-" hi[r] " after the runs",
+             bc[r], points[r] / bc[r] * 60, n[r], (ww[r] - bw[r]) / bw[r], (wc[r] - bc[r]) / bc[r], reused[r], failed[r], same > out
+    }
+    printf "with reuse / without: %.2f times the points per minute (wall), %.2f (CPU); results the same: %s\n",
+           bw["false"] / bw["true"], bc["false"] / bc["true"], same
+  }' "$tmp/reuse_runs"
 
 echo; echo "== tracing off against a build without tracing (bench_vp_throughput, $pairs alternating pairs, best of 5 each)"
 # Alternating, so that a change in the machine's load hits both builds alike.
