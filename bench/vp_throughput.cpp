@@ -12,8 +12,9 @@
 // fast evaluation is a ratio on the same instructions in the same process (issue 16's "at least
 // 10x slower is acceptable"). (SystemC's library owns main() and calls sc_main.)
 //
-// bench_vp_throughput [CSV] [--reps N] [--per-cycle-reps N] [--per-cycle-instructions N] [--off-only]
-//   (--off-only: the fast evaluation with tracing off only, for bench.sh's comparison of builds)
+// bench_vp_throughput [CSV] [--reps N] [--instructions N] [--per-cycle-reps N] [--per-cycle-instructions N] [--off-only]
+//   (--off-only: the fast evaluation with tracing off only, for bench.sh's comparison of builds;
+//   --instructions: shorter streams than the 400,000, e.g. under callgrind)
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -39,11 +40,12 @@ constexpr const char* kBuild = "tracing";
 int sc_main(int argc, char** argv) {
   const char* csv = nullptr;
   int reps = 5, per_cycle_reps = 3;
-  std::size_t per_cycle_count = 40000;
+  std::size_t per_cycle_count = 40000, count = 400000;
   bool off_only = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--reps" && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--instructions" && i + 1 < argc) count = static_cast<std::size_t>(std::max(20000, std::atoi(argv[++i])));
     else if (a == "--per-cycle-reps" && i + 1 < argc) per_cycle_reps = std::max(1, std::atoi(argv[++i]));
     else if (a == "--per-cycle-instructions" && i + 1 < argc)
       per_cycle_count = static_cast<std::size_t>(std::max(1, std::atoi(argv[++i])));
@@ -64,7 +66,7 @@ int sc_main(int argc, char** argv) {
     int clen, p, ilv, processor;
     std::size_t count;
   };
-  for (const Stream& st : {Stream{"mixed 128^3 p4", 128, 4, 1, 1, 400000}, Stream{"mixed 256^3 p16", 256, 16, 1, 5, 400000}}) {
+  for (const Stream& st : {Stream{"mixed 128^3 p4", 128, 4, 1, 1, count}, Stream{"mixed 256^3 p16", 256, 16, 1, 5, count}}) {
     vptest::fresh_simcontext();
     const vp::VoxelProcessorParams params = vptest::params(st.clen, st.p, st.ilv, st.processor);
     vp::VoxelProcessor model("vp", params);

@@ -13,7 +13,8 @@
 # number of alternating runs of the two builds in the tracing comparison and of the two sweeps in
 # the reuse comparison. DIV2A_BENCH_EVALUATIONS (default "fast") lists the voxel processor's
 # evaluations (voxel_processor.evaluation) the paper's frame is run with, one frame.csv row per
-# evaluation and volume (per_cycle takes minutes).
+# evaluation and volume (per_cycle takes minutes). DIV2A_BENCH_REUSE_JOBS (default "1 2"): the
+# --jobs of the reuse comparison's sweeps.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${DIV2A_BUILD_DIR:-$root/build}
@@ -21,6 +22,7 @@ notrace=${DIV2A_NOTRACE_BUILD_DIR:-$root/build-notrace}
 perf=$root/results/perf
 pairs=${DIV2A_BENCH_PAIRS:-3}
 evaluations=${DIV2A_BENCH_EVALUATIONS:-fast}
+reuse_jobs=${DIV2A_BENCH_REUSE_JOBS:-1 2}
 "$root/scripts/build.sh" >&2
 # The same build type as build.sh's (RelWithDebInfo: -O2 -g -DNDEBUG), so that the two builds
 # differ in the tracing test only; the tests need tracing and are left out.
@@ -64,10 +66,12 @@ for jobs in 1 2; do
     s = b - a; printf "%d,%d,%d,%.3f,%.2f\n", j, r, f, s, r / s * 60 }' >> "$perf/sweep_throughput.csv"
 done
 
-echo; echo "== div2a sweep of the paper's frame: points per minute with and without reusing the loading ($pairs alternating pairs)"
+echo; echo "== div2a sweep of the paper's frame: points per minute with and without reusing the loading (jobs $reuse_jobs, $pairs alternating pairs each)"
 # The paper's frame (scenarios/paper_machine.json, the one source of it) swept over the azimuth:
-# every point needs the same banks. --jobs 2 as on the machine it was first measured on. Wall time
-# and the CPU time of the whole process tree (/usr/bin/time: the sweep waits for its children).
+# every point needs the same banks. Wall time and the CPU time of the whole process tree
+# (/usr/bin/time: the sweep waits for its children); on a shared machine the CPU time is the
+# figure to compare, the wall time of --jobs 2 holds whatever else had a core. Each point's own
+# phases (its run<i>.log's wall times) are averaged per setting.
 for reuse in true false; do
   /usr/bin/python3 - "$root/scenarios/paper_machine.json" "$reuse" > "$tmp/sweep_reuse_$reuse.json" <<'PY'
 import json, sys
@@ -79,46 +83,55 @@ s["sweep"] = {"view.azimuth_deg": [10, 40, 70, 100]}
 json.dump(s, sys.stdout)
 PY
 done
-for i in $(seq 1 "$pairs"); do
-  for reuse in false true; do
-    out=$tmp/reuse_${reuse}_$i
-    mkdir -p "$out"
-    /usr/bin/time -f "%e %U %S" -o "$tmp/time_${reuse}_$i" \
-      "$build/div2a" sweep "$tmp/sweep_reuse_$reuse.json" --out "$out" --jobs 2 >/dev/null 2>&1 || true
-    # The points that say they reused (docs/simulation.md: a reused run's report says so).
-    reused=$({ grep -l "reused" "$out"/run*.log 2>/dev/null || true; } | wc -l)
-    points=$(($(wc -l < "$out/sweep.csv") - 1))
-    failed=$(grep -c ',failed,' "$out/sweep.csv" || true)
-    echo "$reuse $i $points $failed $reused $(cat "$tmp/time_${reuse}_$i") $(cut -d' ' -f1 /proc/loadavg)" >> "$tmp/reuse_runs"
-  done
-done
-# The two sweeps' CSVs and every run's stats.json are the same bytes when the results are the same.
 same=true
-for i in $(seq 1 "$pairs"); do
-  cmp -s "$tmp/reuse_false_$i/sweep.csv" "$tmp/reuse_true_$i/sweep.csv" || same=false
-  for f in "$tmp/reuse_false_$i"/run*/stats.json; do
-    cmp -s "$f" "$tmp/reuse_true_$i/${f#"$tmp/reuse_false_$i/"}" || same=false
+: > "$tmp/reuse_runs"
+for jobs in $reuse_jobs; do
+  for i in $(seq 1 "$pairs"); do
+    for reuse in false true; do
+      out=$tmp/reuse_${jobs}_${reuse}_$i
+      mkdir -p "$out"
+      /usr/bin/time -f "%e %U %S" -o "$tmp/time" \
+        "$build/div2a" sweep "$tmp/sweep_reuse_$reuse.json" --out "$out" --jobs "$jobs" >/dev/null 2>&1 || true
+      # The points that say they reused (docs/simulation.md: a reused run's report says so).
+      reused=$({ grep -l "reused" "$out"/run*.log 2>/dev/null || true; } | wc -l)
+      points=$(($(wc -l < "$out/sweep.csv") - 1))
+      failed=$(grep -c ',failed,' "$out/sweep.csv" || true)
+      # "wall time: golden G s, machine load L s, machine frame F s": the mean of the points'.
+      phases=$(grep -h "wall time: golden" "$out"/run*.log | awk '{ g += $4; l += $8; f += $12; n++ }
+        END { if (n) printf "%.3f %.3f %.3f", g / n, l / n, f / n; else print "0 0 0" }')
+      echo "$jobs $reuse $i $points $failed $reused $(cat "$tmp/time") $(cut -d' ' -f1 /proc/loadavg) $phases" >> "$tmp/reuse_runs"
+    done
+    # The two sweeps' CSVs and every run's stats.json are the same bytes when the results are the same.
+    a=$tmp/reuse_${jobs}_false_$i b=$tmp/reuse_${jobs}_true_$i
+    cmp -s "$a/sweep.csv" "$b/sweep.csv" || same=false
+    for f in "$a"/run*/stats.json; do cmp -s "$f" "$b/${f#"$a/"}" || same=false; done
+    rm -rf "$a" "$b"
   done
 done
-# Per setting: the best wall and CPU seconds of the runs, and their spread ((slowest - fastest) / fastest).
+# Per jobs and setting: the best wall and CPU seconds of the runs and their spread ((slowest -
+# fastest) / fastest); the points' phases from the run with the best CPU time.
 awk -v out="$perf/sweep_reuse.csv" -v same="$same" -v cores="$(nproc)" '
-  { r = $1; n[r]++; points[r] = $3; failed[r] += $4; reused[r] = $5; w = $6; c = $7 + $8
-    if (!(r in bw) || w < bw[r]) bw[r] = w; if (!(r in ww) || w > ww[r]) ww[r] = w
-    if (!(r in bc) || c < bc[r]) bc[r] = c; if (!(r in wc) || c > wc[r]) wc[r] = c
-    if (!(r in lo) || $9 < lo[r]) lo[r] = $9; if (!(r in hi) || $9 > hi[r]) hi[r] = $9 }
+  { k = $1 SUBSEP $2; keys[k] = 1; n[k]++; points[k] = $4; failed[k] += $5; reused[k] = $6; w = $7; c = $8 + $9
+    if (!(k in bw) || w < bw[k]) bw[k] = w; if (!(k in ww) || w > ww[k]) ww[k] = w
+    if (!(k in bc) || c < bc[k]) { bc[k] = c; ph[k] = $11 "," $12 "," $13 }
+    if (!(k in wc) || c > wc[k]) wc[k] = c
+    if (!(k in lo) || $10 < lo[k]) lo[k] = $10; if (!(k in hi) || $10 > hi[k]) hi[k] = $10 }
   END {
-    print "reuse_loading,points,jobs,seconds,points_per_minute,note,cpu_seconds,points_per_cpu_minute,runs,spread_wall,spread_cpu,points_reused,failed,results_same" > out
-    printf "%-14s %6s %9s %11s %9s %13s %7s %7s %6s %6s\n", "reuse_loading", "points", "wall s", "points/min", "cpu s", "points/cpu min", "spread", "cpu spr", "reused", "failed"
-    for (k = 0; k < 2; ++k) {
-      r = k == 0 ? "false" : "true"
-      printf "%-14s %6d %9.2f %11.2f %9.2f %13.2f %6.1f%% %6.1f%% %6d %6d\n", r, points[r], bw[r], points[r] / bw[r] * 60, bc[r],
-             points[r] / bc[r] * 60, 100 * (ww[r] - bw[r]) / bw[r], 100 * (wc[r] - bc[r]) / bc[r], reused[r], failed[r]
-      printf "%s,%d,2,%.2f,%.2f,%s,%.2f,%.2f,%d,%.4f,%.4f,%d,%d,%s\n", r, points[r], bw[r], points[r] / bw[r] * 60,
-             "best of " n[r] " alternating runs; " cores "-core machine; load average " lo[r] "-" hi[r] " after the runs",
-             bc[r], points[r] / bc[r] * 60, n[r], (ww[r] - bw[r]) / bw[r], (wc[r] - bc[r]) / bc[r], reused[r], failed[r], same > out
+    print "reuse_loading,points,jobs,seconds,points_per_minute,note,cpu_seconds,points_per_cpu_minute,runs,spread_wall,spread_cpu,points_reused,failed,results_same,point_golden_seconds,point_load_seconds,point_frame_seconds" > out
+    printf "%4s %-13s %6s %8s %10s %8s %14s %7s %7s %6s %6s %22s\n", "jobs", "reuse_loading", "points", "wall s", "points/min", "cpu s",
+           "points/cpu min", "spread", "cpu spr", "reused", "failed", "point: golden load frame"
+    for (j = 1; j <= 64; ++j) for (r = 0; r < 2; ++r) {
+      k = j SUBSEP (r == 0 ? "false" : "true"); if (!(k in keys)) continue
+      split(ph[k], p, ",")
+      printf "%4d %-13s %6d %8.2f %10.2f %8.2f %14.2f %6.1f%% %6.1f%% %6d %6d %8.2f %6.2f %6.2f\n", j, r ? "true" : "false", points[k], bw[k],
+             points[k] / bw[k] * 60, bc[k], points[k] / bc[k] * 60, 100 * (ww[k] - bw[k]) / bw[k], 100 * (wc[k] - bc[k]) / bc[k], reused[k],
+             failed[k], p[1], p[2], p[3]
+      printf "%s,%d,%d,%.2f,%.2f,%s,%.2f,%.2f,%d,%.4f,%.4f,%d,%d,%s,%s\n", r ? "true" : "false", points[k], j, bw[k], points[k] / bw[k] * 60,
+             "best of " n[k] " alternating runs; " cores "-core machine; load average " lo[k] "-" hi[k] " after the runs",
+             bc[k], points[k] / bc[k] * 60, n[k], (ww[k] - bw[k]) / bw[k], (wc[k] - bc[k]) / bc[k], reused[k], failed[k], same, ph[k] > out
+      if (r) printf "     with reuse / without: %.2f times the points per minute (wall), %.2f (CPU)\n", bw[j SUBSEP "false"] / bw[k], bc[j SUBSEP "false"] / bc[k]
     }
-    printf "with reuse / without: %.2f times the points per minute (wall), %.2f (CPU); results the same: %s\n",
-           bw["false"] / bw["true"], bc["false"] / bc["true"], same
+    printf "results the same with and without reuse: %s\n", same
   }' "$tmp/reuse_runs"
 
 echo; echo "== tracing off against a build without tracing (bench_vp_throughput, $pairs alternating pairs, best of 5 each)"
