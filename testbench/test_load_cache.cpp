@@ -70,9 +70,21 @@ void same(const Outcome& a, const Outcome& b) {
 }
 }  // namespace
 
+TEST_CASE("loading done once: a process that has not asked to keep loadings keeps nothing (div2a run, bench_frame)",
+          "[simulation][load_cache]") {
+  simulation::clear_load_cache();
+  simulation::keep_loadings(false);
+  const scenario::Scenario base = scenario::load(kSmall, {"view.pixels=12"});
+  CHECK(!simulation::run(base).loading_reused);
+  CHECK(!simulation::run(base).loading_reused);
+  CHECK(simulation::load_cache_counts().kept == 0);
+  CHECK(simulation::load_cache_counts().reused == 0);
+}
+
 TEST_CASE("loading done once: later runs of the same banks reuse them, with the same bytes as loading", "[simulation][load_cache]") {
   TempDir t;
   simulation::clear_load_cache();
+  simulation::keep_loadings(true);
   // References: each run loads for itself.
   const Outcome x0 = run(t.path / "x0", {"view.azimuth_deg=10", "machine.reuse_loading=false"});
   const Outcome y0 = run(t.path / "y0", {"view.azimuth_deg=70", "render.early_termination=false", "machine.reuse_loading=false"});
@@ -105,6 +117,7 @@ TEST_CASE("loading done once: later runs of the same banks reuse them, with the 
 
 TEST_CASE("loading done once: only the same volume and geometry reuse, and only the fast evaluation", "[simulation][load_cache]") {
   simulation::clear_load_cache();
+  simulation::keep_loadings(true);
   const scenario::Scenario base = scenario::load(kSmall, {"view.pixels=12"});
   CHECK(!simulation::run(base).loading_reused);
   CHECK(simulation::run(base).loading_reused);
@@ -178,6 +191,7 @@ TEST_CASE("loading done once: a NIfTI file is read once while it stays the same 
           "[simulation][load_cache]") {
   simulation::clear_load_cache();
   TempDir t;
+  simulation::keep_loadings(true);
   const std::string path = (t.path / "v.nii").string();
   testbench::write(path, testbench::nifti(5, 4, 3, 4, false, [](std::size_t i) { return static_cast<double>(i); }));
   const Samples a = simulation::nifti_samples(path, true);
@@ -190,6 +204,10 @@ TEST_CASE("loading done once: a NIfTI file is read once while it stays the same 
   CHECK(b.values == a.values);
   CHECK(simulation::nifti_samples(path, false).values == a.values);  // not reusing: read, not counted
   CHECK(simulation::load_cache_counts().nifti_reused == 1);
+  simulation::keep_loadings(false);  // a process that keeps nothing reads every time
+  CHECK(simulation::nifti_samples(path, true).values == a.values);
+  CHECK(simulation::load_cache_counts().nifti_reused == 1);
+  simulation::keep_loadings(true);
   // The same size, other samples, written later: the identity (modification time, or the inode of a
   // new file) differs, so it is read again.
   const std::string tmp = path + ".new";

@@ -12,6 +12,7 @@
 
 #include "output/image_io.hpp"
 #include "scenario/scenario.hpp"
+#include "simulation/load_cache.hpp"
 #include "simulation/simulation.hpp"
 #include "simulation/sweep.hpp"
 
@@ -65,6 +66,7 @@ struct PyRunResult {
 
 PYBIND11_MODULE(div2a, m) {
   setenv("SC_COPYRIGHT_MESSAGE", "DISABLE", 0);  // SystemC's banner would go to the user's stderr
+  simulation::keep_loadings(true);  // a session runs many frames: each loading is kept for the next (load_cache.hpp)
   m.doc() =
       "DIV2A: a reference model of the DIV2A volume visualization machine and its voxel processor.\n"
       "run(scenario, set={}, out=None) renders one frame and checks it against the golden renderer;\n"

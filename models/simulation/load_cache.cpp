@@ -38,8 +38,12 @@ bool same_banks(const Kept& k, const Prepared& pr) {
          k.volume.clen == pr.volume.clen && k.volume.value == pr.volume.value && k.volume.segment == pr.volume.segment;
 }
 
+bool keeping = false;  // keep_loadings
+
 // Only the fast evaluation's bulk stores can skip their bank writes (VoxelProcessor::set_stores_skip_banks).
-bool reusable(const Prepared& pr) { return pr.scenario.reuse_loading && pr.machine.vp_evaluation == vp::Evaluation::Fast; }
+bool reusable(const Prepared& pr) {
+  return keeping && pr.scenario.reuse_loading && pr.machine.vp_evaluation == vp::Evaluation::Fast;
+}
 
 void keep(const Prepared& pr, const machine::Div2aMachine& m) {
   Kept& k = kept();
@@ -69,8 +73,11 @@ Generated& generated() {
 
 }  // namespace
 
+void keep_loadings(bool on) { keeping = on; }
+bool keeping_loadings() { return keeping; }
+
 Volume generated_volume(const scenario::VolumeSpec& spec, int clen, bool reuse) {
-  if (!reuse) return generate_volume(spec, clen);
+  if (!reuse || !keeping) return generate_volume(spec, clen);
   Generated& g = generated();
   if (!(g.valid && g.kind == spec.kind && g.seed == spec.seed && g.clen == clen)) {
     g.valid = false;
@@ -113,7 +120,7 @@ bool identity_of(const std::string& path, FileIdentity& id) {
 
 Samples nifti_samples(const std::string& path, bool reuse) {
   FileIdentity id;
-  if (!reuse || !identity_of(path, id)) return read_nifti(path);  // read_nifti names what is wrong
+  if (!reuse || !keeping || !identity_of(path, id)) return read_nifti(path);  // read_nifti names what is wrong
   std::vector<KeptSamples>& k = kept_samples();
   for (const KeptSamples& e : k)
     if (e.path == path && e.identity == id) {

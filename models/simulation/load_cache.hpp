@@ -14,6 +14,15 @@
 
 namespace div2a::simulation {
 
+// Whether this process keeps what a run loads and reads (the voxel memories, a generated volume,
+// NIfTI samples) for its later runs. Off by default: a process that runs once (`div2a run`,
+// bench_frame) would only pay for the copies, measured on the paper's frame as 0.4-0.5 s more
+// loading and a peak of 368 MB against 171 MB. The front ends that run many frames in one process
+// turn it on: the Python module, and div2a sweep's parent (whose children inherit what it kept).
+// machine.reuse_loading false turns it off for a scenario either way.
+void keep_loadings(bool on);
+bool keeping_loadings();
+
 // Loads m, whose machine prepared `pr` describes: from the process's kept loading when it
 // matches (exactly the same volume and geometry), else by the broadcast, keeping what it wrote.
 // Returns whether the kept loading was used.

@@ -187,6 +187,7 @@ std::vector<int> run_indices(const std::string& file, const std::vector<std::vec
   std::map<pid_t, std::size_t> running;  // pid -> position in indices
   std::size_t next = 0, done = 0;
   const pid_t parent = getpid();
+  keep_loadings(true);  // the children share what the parent keeps (load_cache.hpp)
   const bool preload = loading_can_be_prepared(file, points, indices);  // before any SystemC run here
   auto launch = [&](std::size_t k) {
     const std::size_t i = indices[k];
