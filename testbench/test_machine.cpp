@@ -110,9 +110,19 @@ TEST_CASE("skipping idle cycles and charging empty polls at once change neither 
   mp.memory.p = 4;
   mp.render.view.width = mp.render.view.height = 24;
   mp.render.lut = render::default_lut();
-  // The paper's FIFOs, and a one-entry result FIFO that makes the pipeline hold between reads.
-  for (int depth : {kResultFifoDepth, 1}) {
-    mp.result_fifo_depth = depth;
+  // The paper's FIFOs, and a one-entry result FIFO that makes the pipeline hold between reads; one
+  // ray in flight (the paper's software) and four, read by polling and by interrupt (the DSP's
+  // poll lookahead and its waits for several rays' records).
+  struct Case {
+    int depth, in_flight;
+    machine::ResultReading reading;
+  };
+  for (const Case& c : {Case{kResultFifoDepth, 1, machine::ResultReading::Polling}, Case{1, 1, machine::ResultReading::Polling},
+                        Case{kResultFifoDepth, 4, machine::ResultReading::Polling}, Case{1, 4, machine::ResultReading::Polling},
+                        Case{kResultFifoDepth, 4, machine::ResultReading::Interrupt}}) {
+    mp.result_fifo_depth = c.depth;
+    mp.dsp.rays_in_flight = c.in_flight;
+    mp.dsp.result_reading = c.reading;
     std::vector<Image> images;
     std::vector<double> frame_ms, dsp_ms;
     std::vector<std::vector<std::uint64_t>> vp_counts;
@@ -123,6 +133,8 @@ TEST_CASE("skipping idle cycles and charging empty polls at once change neither 
       m.set_idle_skip(mode >= 1);
       m.set_fast_polls(mode == 2);
       images.push_back(m.render_frame());
+      if (c.in_flight > 1) CHECK(m.image_processor(0).stats().in_flight_peak > 1);  // several rays did overlap
+      if (c.reading == machine::ResultReading::Interrupt) CHECK(m.image_processor(0).stats().interrupts > 0);
       frame_ms.push_back(m.stats().frame_time.to_seconds() * 1e3);
       dsp_ms.push_back(m.image_processor(0).stats().dsp_busy.to_seconds() * 1e3 +
                        1e3 * m.image_processor(0).stats().dsp_polling.to_seconds());
@@ -136,7 +148,7 @@ TEST_CASE("skipping idle cycles and charging empty polls at once change neither 
       }
       vp_counts.push_back(counts);
     }
-    INFO("result FIFO depth " << depth);
+    INFO("result FIFO depth " << c.depth << ", " << c.in_flight << " in flight, reading " << static_cast<int>(c.reading));
     for (int mode : {1, 2}) {
       INFO("mode " << mode);
       CHECK(images[0].rgba == images[static_cast<std::size_t>(mode)].rgba);
