@@ -17,6 +17,7 @@
 
 #include "scenario/scenario.hpp"
 #include "simulation/simulation.hpp"
+#include "testbench/temp_files.hpp"
 #include "testbench/vp_harness.hpp"
 #include "volume/generators.hpp"
 
@@ -246,4 +247,24 @@ TEST_CASE("loosely timed: small frames within 1 % of the fast evaluation's frame
                 fast.frame_ms, 100 * e);
   }
   std::printf("loosely timed, small frames: largest frame-time error %.4f %%\n", 100 * worst);
+}
+
+TEST_CASE("loosely timed: the transaction trace is the fast evaluation's, byte for byte", "[machine][loosely_timed]") {
+  // Each instruction from its first access in stage 1 to its closing record (docs/traces.md):
+  // level 3 makes the same events from its own issue and record cycles.
+  const testbench::TempDir t("div2a_lt_trace");
+  const std::string small = DIV2A_SOURCE_DIR "/scenarios/small_test.json";
+  std::vector<std::string> trace;
+  for (const char* e : {"\"fast\"", "\"loosely_timed\""}) {
+    scenario::Scenario sc = scenario::load(small, {"view.pixels=24", "trace.events=true", "dsp.rays_in_flight=4",
+                                                   std::string("voxel_processor.evaluation=") + e, "checks.lockstep=false"});
+    simulation::RunOptions o;
+    o.out = (t.path / e).string();
+    const simulation::RunResult r = simulation::run(sc, o);
+    REQUIRE(r.ok());
+    trace.push_back(testbench::slurp(t.path / e / "trace.json"));
+  }
+  REQUIRE(trace[0].size() > 10000);
+  CHECK(trace[0].find("\"trace1\"") != std::string::npos);
+  CHECK(trace[0] == trace[1]);
 }

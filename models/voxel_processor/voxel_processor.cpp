@@ -90,7 +90,7 @@ VoxelProcessor::VoxelProcessor(sc_core::sc_module_name name, const VoxelProcesso
   idle_skip_ = !per_cycle_;
   if (params.evaluation == Evaluation::LooselyTimed)
     lt_ = std::make_unique<LooselyTimedPipeline>(params.memory, params.processor, params.instruction_fifo_depth,
-                                                 params.result_fifo_depth, cycle_, stats_);
+                                                 params.result_fifo_depth, cycle_, stats_, *this);
   ag_.set_fifo_depth(params.instruction_fifo_depth);
   vi_.set_fifo_depths(params.instruction_fifo_depth, params.result_fifo_depth);
   si_.set_fifo_depths(params.instruction_fifo_depth, params.result_fifo_depth);

@@ -78,6 +78,7 @@ struct LockstepMismatch {
 class LooselyTimedPipeline;  // loosely_timed/: evaluation level 3
 
 class VoxelProcessor : public sc_core::sc_module {
+  friend class LooselyTimedPipeline;  // its transaction trace: trace_issue, trace_record
   ProcessorInterface interface_;  // made first: the ports are the module's first children
 
  public:

@@ -18,13 +18,15 @@ constexpr std::uint64_t kStopDelay = 13;                          // search: 13 
 }  // namespace
 
 LooselyTimedPipeline::LooselyTimedPipeline(const VoxelProcessorConfig& memory, int processor, int instruction_fifo_depth,
-                                           int result_fifo_depth, std::uint64_t& cycle, VoxelProcessorStats& stats)
+                                           int result_fifo_depth, std::uint64_t& cycle, VoxelProcessorStats& stats,
+                                           VoxelProcessor& owner)
     : memory_config_(memory),
       processor_(processor),
       instruction_depth_(instruction_fifo_depth),
       result_depth_(result_fifo_depth),
       cycle_(cycle),
-      stats_(stats) {}
+      stats_(stats),
+      owner_(owner) {}
 
 golden::GoldenVoxelProcessor& LooselyTimedPipeline::golden() {
   if (!golden_) golden_ = std::make_unique<golden::GoldenVoxelProcessor>(memory_config_, processor_);
@@ -184,11 +186,17 @@ bool LooselyTimedPipeline::advance(std::uint64_t target, bool stop_at_record, bo
       --issued_pending_;
       ++stats_.records;
     }
-    if (!queue_.empty() && std::max(stage1_free_, queue_.front().arrival) == t_) issue();
+    const bool issues = !queue_.empty() && std::max(stage1_free_, queue_.front().arrival) == t_;
+    const Opcode op = issues ? queue_.front().op : Opcode::Reset;
+    if (issues) issue();
     if (t_ < stage1_free_) ++stats_.issuing;
     else ++stats_.instruction_fifo_empty;
     ++t_;
     ++cycle_;
+    if (owner_.events_) {  // the transaction trace, as the fast evaluation's step() makes it (after the cycle)
+      if (write) owner_.trace_record(fifo_.back().flags);
+      if (issues) owner_.trace_issue(op);
+    }
     if (write && stop_at_record) return true;
   }
   return false;

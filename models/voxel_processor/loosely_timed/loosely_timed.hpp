@@ -28,13 +28,15 @@ namespace div2a::vp {
 
 struct VoxelProcessorStats;
 struct IssueEvent;
+class VoxelProcessor;
 
 class LooselyTimedPipeline {
  public:
   // `cycle` and `stats` are the voxel processor's own (its clock and statistics are shared with
   // the port and clock logic of VoxelProcessor).
+  // Its transaction trace goes through `owner`'s (the same events as the fast evaluation's).
   LooselyTimedPipeline(const VoxelProcessorConfig& memory, int processor, int instruction_fifo_depth,
-                       int result_fifo_depth, std::uint64_t& cycle, VoxelProcessorStats& stats);
+                       int result_fifo_depth, std::uint64_t& cycle, VoxelProcessorStats& stats, VoxelProcessor& owner);
 
   // The instruction FIFO's input: false when it is full. The instruction's records are computed
   // now (instructions act in arrival order, and nothing else changes the functional state).
@@ -113,6 +115,7 @@ class LooselyTimedPipeline {
   std::vector<ResultRecord> scratch_;
   std::uint64_t bank_reads_ = 0;
   std::vector<IssueEvent>* issue_log_ = nullptr;
+  VoxelProcessor& owner_;
 };
 
 }  // namespace div2a::vp
