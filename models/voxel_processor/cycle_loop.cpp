@@ -48,6 +48,7 @@ void VoxelProcessor::step() {
     upset_.reset();
   }
   ++cycle_;
+  slots_clear_ = false;
   ++stats_.instruction_fifo_fill[static_cast<std::size_t>(ag_.fifo_count())];
   ++stats_.result_fifo_fill[static_cast<std::size_t>(vi_.result_count())];
   vi_.drive_hold(t_, cycle_ > stuck_fifo_at_);
@@ -206,9 +207,12 @@ void VoxelProcessor::skip_idle_cycles(std::uint64_t n) {
   // slots of cycles t_ .. t_+n-1 (all of them after a ring's worth) and shift empty registers;
   // the stages never look at older slots again (the last access is past stage 38), and the stop
   // signal's two registers are empty after two null cycles.
-  ag_.clear_slots(t_, n);
-  vi_.clear_slots(t_, n);
-  si_.clear_slots(t_, n);
+  if (!slots_clear_) {
+    ag_.clear_slots(t_, n);
+    vi_.clear_slots(t_, n);
+    si_.clear_slots(t_, n);
+    slots_clear_ = n >= static_cast<std::uint64_t>(kSlotRing);
+  }
 #ifndef DIV2A_NO_TRACING
   if (trace_)
     for (std::uint64_t k = 0; k < std::min<std::uint64_t>(n, kSlotRing); ++k) trace_->snap[slot_of(t_ + k)] = {};

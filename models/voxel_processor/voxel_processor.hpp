@@ -318,6 +318,10 @@ class VoxelProcessor : public sc_core::sc_module {
   // stores may take the bulk path, since a store's stages past 4 do nothing (store_row).
   bool only_stores_in_flight_ = false;
   bool stores_skip_banks_ = false;  // set_stores_skip_banks
+  // Every chip's slot ring is empty: a skip of a ring's worth or more cleared it and no cycle has
+  // been stepped since (each writes its slot). Loading's rows then need not clear it again: 16
+  // processors x 65,536 rows cleared 3 x 64 slots each, 12 % of the paper's loading.
+  bool slots_clear_ = false;
   std::uint64_t timed_cycle_ = 0;   // catch_up_access: the cycle the timed accesses ran the pipeline to
   std::vector<IssueEvent>* issue_log_ = nullptr;
   bool lockstep_check_ = false;

@@ -84,12 +84,25 @@ class AddressGenerator : public Chip {
     for (std::int32_t tx = 0; tx < geometry_.subcubes_per_axis; ++tx) {
       const int residue = (tx + cy.t + cz.t - processor_) & (geometry_.p - 1);
       if (!sum_mask_of_residue_[static_cast<std::size_t>(residue)]) continue;
-      for (std::int32_t x = tx * geometry_.sclen; x < (tx + 1) * geometry_.sclen; ++x) {
-        const AxisClass& cx = classify(x);
-        const int r = region_of(cx, cy, cz);
-        if (r < 0) continue;
-        store(x, (z & 1) << 2 | (y & 1) << 1 | (x & 1), address_of(cx, cy, cz, r));
+      const std::int32_t x0 = tx * geometry_.sclen, x1 = x0 + geometry_.sclen;
+      auto walk = [&](std::int32_t from, std::int32_t to) {
+        for (std::int32_t x = from; x < to; ++x) {
+          const AxisClass& cx = classify(x);
+          const int r = region_of(cx, cy, cz);
+          if (r < 0) continue;
+          store(x, (z & 1) << 2 | (y & 1) << 1 | (x & 1), address_of(cx, cy, cz, r));
+        }
+      };
+      // The x away from the subcube's faces (local 2 .. sclen-3, compute_class) share its subcube
+      // and offset mask, so one region: when it is "not stored", only the two shell bands at each
+      // face are walked (the subcube is another processor's, stored here only where y or z, or
+      // the x bands, reach an own subcube's shell).
+      if (geometry_.sclen >= 5 && region_of(classify(x0 + 2), cy, cz) < 0) {
+        walk(x0, x0 + 2);
+        walk(x1 - 2, x1);
+        continue;
       }
+      walk(x0, x1);
     }
   }
   // Null cycles from pipeline cycle `from` on: the slots they write are empty.
