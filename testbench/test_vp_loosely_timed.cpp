@@ -20,6 +20,7 @@
 #include "testbench/temp_files.hpp"
 #include "testbench/vp_harness.hpp"
 #include "volume/generators.hpp"
+#include "golden/addressing.hpp"
 
 using namespace div2a;
 
@@ -267,4 +268,170 @@ TEST_CASE("loosely timed: the transaction trace is the fast evaluation's, byte f
   REQUIRE(trace[0].size() > 10000);
   CHECK(trace[0].find("\"trace1\"") != std::string::npos);
   CHECK(trace[0] == trace[1]);
+}
+
+namespace {
+std::vector<std::uint32_t> row_words(const Volume& v, int y, int z) {
+  std::vector<std::uint32_t> w(static_cast<std::size_t>(v.clen));
+  for (int x = 0; x < v.clen; ++x)
+    w[static_cast<std::size_t>(x)] = static_cast<std::uint32_t>(v.value_at({x, y, z}) & kValueMax) |
+                                     static_cast<std::uint32_t>(v.segment_at({x, y, z})) << kValueBits;
+  return w;
+}
+struct Pair {
+  vp::VoxelProcessor& f;
+  vp::VoxelProcessor& l;
+  std::string what;
+  void same(const std::string& after) {
+    INFO(what << after);
+    REQUIRE(f.cycle() == l.cycle());
+    REQUIRE(f.result_count() == l.result_count());
+    REQUIRE(f.instruction_count() == l.instruction_count());
+    REQUIRE(f.idle() == l.idle());
+    REQUIRE(f.held() == l.held());
+    REQUIRE(f.result_head() == l.result_head());
+  }
+};
+}  // namespace
+
+// Every call of the direct interface a DSP or a test makes (push, flush, run, run_until_result,
+// catch_up_access, store_row), in random order, on both levels side by side: the same state after each.
+// (Planted: run_until_result without its idle stop hangs here.)
+TEST_CASE("loosely timed: the fast evaluation's state after every direct-interface call, side by side", "[vp][loosely_timed]") {
+  for (std::uint32_t seed = 1; seed <= 6; ++seed) {
+    vptest::fresh_simcontext();
+    const int clen = 32, p = seed % 2 ? 1 : 2, rf = seed >= 5 ? 40 : 1 + static_cast<int>(seed % 4) * 3, inf = 1 + static_cast<int>(seed % 3) * 3;
+    vp::VoxelProcessor f("f", params(clen, p, 1, vp::Evaluation::Fast, rf, inf));
+    vp::VoxelProcessor l("l", params(clen, p, 1, vp::Evaluation::LooselyTimed, rf, inf));
+    const Volume vol = make_random_volume(clen, seed);
+    f.store_volume(vol);
+    l.store_volume(vol);
+    Pair q{f, l, "seed " + std::to_string(seed)};
+    q.same(" loading");
+    const Geometry g = make_geometry(VoxelProcessorConfig{clen, p, 1});
+    const std::vector<Instruction> program = vptest::random_program(g, seed + 7, 3000);
+    std::mt19937 rng(seed);
+    std::size_t next = 0;
+    double ns = 0;
+    for (int k = 0; k < 20000 && next < program.size(); ++k) {
+      const int a = std::uniform_int_distribution<int>(0, 99)(rng);
+      std::string did;
+      if (a < 40) {
+        const bool pf = f.push(program[next]), pl = l.push(program[next]);
+        REQUIRE(pf == pl);
+        if (pf) ++next;
+        did = "push";
+      } else if (a < 60) {
+        const bool ff = f.flush(), fl = l.flush();
+        REQUIRE(ff == fl);
+        did = "flush";
+      } else if (a < 75) {
+        const int n = std::uniform_int_distribution<int>(1, 20)(rng);
+        f.run(static_cast<std::uint64_t>(n));
+        l.run(static_cast<std::uint64_t>(n));
+        did = "run " + std::to_string(n);
+      } else if (a < 88) {
+        const std::uint64_t n = static_cast<std::uint64_t>(std::uniform_int_distribution<int>(0, 200)(rng));
+        const bool rf2 = f.run_until_result(n), rl = l.run_until_result(n);
+        REQUIRE(rf2 == rl);
+        did = "run_until_result " + std::to_string(n);
+      } else if (a < 98) {
+        ns = std::max(ns, f.params().clock_period_ns * static_cast<double>(f.cycle())) +
+             std::uniform_int_distribution<int>(0, 400)(rng);
+        f.catch_up_access(sc_core::sc_time(ns, sc_core::SC_NS));
+        l.catch_up_access(sc_core::sc_time(ns, sc_core::SC_NS));
+        did = "catch_up_access";
+      } else if (rf == 40 && f.instruction_count() == 0 && f.result_count() == 0) {  // cannot hold: no hang
+        const int y = std::uniform_int_distribution<int>(0, clen - 1)(rng), z = std::uniform_int_distribution<int>(1, clen - 1)(rng);
+        const std::vector<std::uint32_t> w = row_words(vol, y, z);
+        f.store_row(y, z, w.data(), clen);
+        l.store_row(y, z, w.data(), clen);
+        did = "store_row";
+      } else {
+        continue;
+      }
+      q.same(": after " + did + " (action " + std::to_string(k) + ")");
+    }
+  }
+}
+
+// The blocking of an exceeded search takes n from the operands as the registers hold them (before: the
+// raw point, whose segment was empty: 2 blocking cycles instead of 14).
+TEST_CASE("loosely timed: a search whose operands are given beyond 23 bits takes the fast evaluation's cycles", "[vp][loosely_timed]") {
+  const Volume vol = make_random_volume(32, 5);
+  Instruction low;
+  low.op = Opcode::LoadThreshold;
+  low.value = 0;  // every value exceeds it: the search stops at its first point
+  Instruction s;
+  s.op = Opcode::Search;
+  s.point = FixedPoint3{5 * kCoordOne + 100 + (1 << 23), 6 * kCoordOne, 7 * kCoordOne};
+  s.increment = FixedPoint3{kCoordOne / 2, 0, 0};
+  const std::vector<Instruction> program = {low, s, s, s};
+  const Stream fast = run_stream(vp::Evaluation::Fast, 32, 1, 1, 30, 8, program, vol, 1);
+  const Stream lt = run_stream(vp::Evaluation::LooselyTimed, 32, 1, 1, 30, 8, program, vol, 1);
+  REQUIRE(fast.records.size() == lt.records.size());
+  CHECK(fast.records == lt.records);
+  CHECK(fast.read_at == lt.read_at);
+  REQUIRE(fast.issues.size() == lt.issues.size());
+  for (std::size_t i = 0; i < fast.issues.size(); ++i) CHECK(fast.issues[i].cycle == lt.issues[i].cycle);
+  CHECK(fast.cycles == lt.cycles);
+}
+
+// Before: b silently read the second volume, which only a was shown.
+TEST_CASE("loosely timed: a processor sharing its memory is refused reads once another was shown a later loading", "[vp][loosely_timed]") {
+  vptest::fresh_simcontext();
+  const int clen = 32;
+  auto q0 = vptest::params(clen, 2, 1, 0), q1 = vptest::params(clen, 2, 1, 1);
+  q0.evaluation = q1.evaluation = vp::Evaluation::LooselyTimed;
+  vp::VoxelProcessor a("a", q0), b("b", q1);
+  b.share_loosely_timed_memory(a);
+  const Volume v1 = make_random_volume(clen, 11), v2 = make_random_volume(clen, 12);
+  a.store_volume(v1);
+  Instruction r;
+  r.op = Opcode::ReadVoxel;
+  r.voxel = Voxel3{20, 20, 20};
+  CHECK_THROWS_WITH(b.push(r), Catch::Contains("shown a later loading"));  // b was shown nothing yet
+  b.store_volume(v1);
+  CHECK(b.push(r));
+  CHECK(a.push(r));
+  while (!a.idle()) a.step();  // the rows go to the shared copy only with nothing in flight
+  a.store_volume(v2);  // only a is shown the second volume: b would read it
+  CHECK_THROWS_WITH(b.push(r), Catch::Contains("shown a later loading"));
+  CHECK(a.push(r));
+  b.store_volume(v2);
+  CHECK(b.push(r));
+}
+
+// Before: the bulk store ran the clock past the record's write, which came up to 19 cycles late.
+TEST_CASE("loosely timed: a row stored while a record is in flight takes the fast evaluation's cycles", "[vp][loosely_timed]") {
+  const Volume vol = make_random_volume(32, 3);
+  for (int ahead : {1, 3, 10, 30, 36, 37, 40, 43, 44, 45}) {
+    std::uint64_t took[2], seen[2];
+    vp::VoxelProcessorStats st[2];
+    for (int k = 0; k < 2; ++k) {
+      vptest::fresh_simcontext();
+      vp::VoxelProcessor v("v", params(32, 1, 1, k ? vp::Evaluation::LooselyTimed : vp::Evaluation::Fast, 30, 8));
+      v.store_volume(vol);
+      while (!v.idle()) v.step();
+      v.reset_statistics();
+      const std::uint64_t c0 = v.cycle();
+      Instruction r;
+      r.op = Opcode::ResampleGradient;
+      r.point = FixedPoint3{10 * kCoordOne + 5, 11 * kCoordOne, 12 * kCoordOne};
+      REQUIRE(v.push(r));
+      v.run(static_cast<std::uint64_t>(ahead));
+      const std::vector<std::uint32_t> w = row_words(vol, 4, 5);
+      took[k] = v.store_row(4, 5, w.data(), 32);
+      while (v.result_count() == 0) v.step();
+      seen[k] = v.cycle() - c0;
+      while (!v.idle()) v.step();
+      st[k] = v.statistics();
+    }
+    INFO("store_row " << ahead << " cycles after the push");
+    CHECK(took[0] == took[1]);
+    CHECK(seen[0] == seen[1]);
+    CHECK(st[0].issuing == st[1].issuing);
+    CHECK(st[0].cycles() == st[1].cycles());
+    CHECK(st[0].instructions == st[1].instructions);
+  }
 }

@@ -173,7 +173,8 @@ std::uint64_t VoxelProcessor::store_volume(const Volume& volume) {
 std::uint64_t VoxelProcessor::store_row(int y, int z, const std::uint32_t* words, int clen) {
   auto value_of = [&](int x) { return static_cast<VoxelValue>(words[x] & kValueMax); };
   auto segment_of = [&](int x) { return static_cast<SegmentNumber>(words[x] >> kValueBits & 0xFF); };
-  if (lt_ && lt_->instruction_count() == 0) return lt_->store_row(y, z, words, clen);
+  // (With a record in flight the stores go one by one, as at the fast level: the bulk store would run past its write.)
+  if (lt_ && lt_->instruction_count() == 0 && !lt_->records_in_flight()) return lt_->store_row(y, z, words, clen);
   const bool bulk = !lt_ && ag_.fifo_count() == 0 && !ag_.controller().state().busy && (idle() || only_stores_in_flight_);
   if (stores_skip_banks_ && (!bulk || trace_ || per_cycle_))
     throw std::logic_error(std::string(name()) +

@@ -33,8 +33,23 @@ golden::GoldenVoxelProcessor& LooselyTimedPipeline::golden() {
   return *golden_;
 }
 
+void LooselyTimedPipeline::check_shown_latest_loading() const {
+  // Reading the shared copy is exact only for a processor shown the same rows as the one that
+  // wrote it last (a processor loaded again alone would change what the others read).
+  if (shared_ && golden_ && golden_->memory() == shared_->volume &&
+      (pass_ != shared_->latest_pass || rows_ != shared_->latest_rows))
+    throw std::logic_error("loosely-timed voxel processor " + std::to_string(processor_) +
+                           ": shares its memory with processors shown a later loading (pass " +
+                           std::to_string(shared_->latest_pass) + ", " + std::to_string(shared_->latest_rows) +
+                           " rows) than it was (pass " + std::to_string(pass_) + ", " + std::to_string(rows_) +
+                           " rows): show every processor sharing a memory the same loading");
+}
+
 bool LooselyTimedPipeline::push(const Instruction& in) {
   if (instruction_fifo_full()) return false;
+  if (in.op == Opcode::ReadVoxel || in.op == Opcode::Resample || in.op == Opcode::ResampleGradient || in.op == Opcode::Search ||
+      in.op == Opcode::Trace1 || in.op == Opcode::Trace2)
+    check_shown_latest_loading();  // (a store instead makes the processor's own copy, and loading goes on)
   scratch_.clear();
   golden().execute(in, scratch_);
   Queued q{in.op, 1, static_cast<std::uint32_t>(scratch_.size()), 0, false, t_};
@@ -53,7 +68,10 @@ bool LooselyTimedPipeline::push(const Instruction& in) {
       if (exceeded) {  // min(13+m, 2+n) needs the segment's n
         r.threshold_exceeded = true;
         r.m = q.points;
-        r.n = golden().segment_length(in.point, in.increment);
+        // (the operands as the port registers hold them, as execute() takes them: 23-bit points)
+        const FixedPoint3 p{wrap_coord(in.point.x), wrap_coord(in.point.y), wrap_coord(in.point.z)};
+        const FixedPoint3 d{wrap_coord(in.increment.x), wrap_coord(in.increment.y), wrap_coord(in.increment.z)};
+        r.n = golden().segment_length(p, d);
       }
       q.blocking = golden::blocking_cycles(op, r);
     }
@@ -203,17 +221,22 @@ bool LooselyTimedPipeline::advance(std::uint64_t target, bool stop_at_record, bo
 }
 
 std::uint64_t LooselyTimedPipeline::store_row(int y, int z, const std::uint32_t* words, int clen) {
-  // Only with nothing waiting (VoxelProcessor::store_row pushes the stores otherwise): back to
+  // Only with nothing waiting and no record to come (VoxelProcessor::store_row pushes the stores
+  // otherwise: these cycles skip no event, so a record in flight is written in time): back to
   // back from now, stage 1 taking one store per cycle once it is free.
-  if (!queue_.empty()) throw std::logic_error("loosely-timed store_row with instructions waiting");
+  if (!queue_.empty() || !pending_.empty())
+    throw std::logic_error("loosely-timed store_row with instructions waiting or records in flight");
   advance(cycle_ + (stage1_free_ > t_ ? stage1_free_ - t_ : 0));
-  if (y == 0 && z == 0) ++pass_;
+  if (y == 0 && z == 0) ++pass_, rows_ = 0;
   const int c = golden().geometry().clen;
   if (shared_ && golden_->memory() == shared_->volume && y >= 0 && z >= 0 && y < c && z < c) {
     Volume& v = *shared_->volume;
     const std::size_t row = v.index(Voxel3{0, y, z});
     std::uint32_t& written = shared_->row_pass[static_cast<std::size_t>(z) * static_cast<std::size_t>(c) + static_cast<std::size_t>(y)];
     const int n = std::min(c, clen);
+    ++rows_;
+    if (pass_ > shared_->latest_pass) shared_->latest_pass = pass_, shared_->latest_rows = 0;
+    if (pass_ == shared_->latest_pass) shared_->latest_rows = std::max(shared_->latest_rows, rows_);
     if (written < pass_) {  // the first processor of this pass to receive the row
       for (int x = 0; x < n; ++x) {
         v.value[row + static_cast<std::size_t>(x)] = static_cast<VoxelValue>(words[x] & kValueMax);

@@ -44,6 +44,7 @@ class LooselyTimedPipeline {
   int instruction_count() const { return static_cast<int>(queue_.size()); }
   bool instruction_fifo_full() const { return queue_.size() >= static_cast<std::size_t>(instruction_depth_); }
   int result_count() const { return static_cast<int>(fifo_.size()); }
+  bool records_in_flight() const { return !pending_.empty(); }  // records computed, not yet written
   const ResultRecord& result_head() const { return fifo_.front(); }
   bool flush();
 
@@ -92,7 +93,12 @@ class LooselyTimedPipeline {
   struct SharedMemory {
     std::shared_ptr<Volume> volume;
     std::vector<std::uint32_t> row_pass;
+    // The latest pass any of them began, and the most rows one of them has received in it: a
+    // processor that has not received as much reads rows it was not shown, and is refused.
+    std::uint32_t latest_pass = 0;
+    std::uint64_t latest_rows = 0;
   };
+  void check_shown_latest_loading() const;
   // Made at the first use (share_memory first, when the processor shares): a 256^3 volume's
   // memory is 50 MB to clear, which the processors sharing one need not each clear.
   golden::GoldenVoxelProcessor& golden();
@@ -101,6 +107,7 @@ class LooselyTimedPipeline {
   std::unique_ptr<golden::GoldenVoxelProcessor> golden_;
   std::shared_ptr<SharedMemory> shared_;
   std::uint32_t pass_ = 0;  // this processor's loading passes (a pass starts with row 0, 0)
+  std::uint64_t rows_ = 0;  // rows received in this processor's current pass
   int instruction_depth_, result_depth_;
   std::uint64_t& cycle_;
   VoxelProcessorStats& stats_;
