@@ -9,6 +9,7 @@
 #   sweep_reuse.csv        div2a sweep of the paper's frame over 4 views: points per minute with and without
 #                          reusing the loading (machine.reuse_loading), alternating
 #   tracing_cost.csv       tracing off against a build without tracing (build-notrace)
+#   loosely_timed.csv      the loosely-timed level against the fast one on the standard scenarios
 # DIV2A_BENCH_QUICK=1 makes the scaling benchmark smaller; DIV2A_BENCH_PAIRS (default 3) is the
 # number of alternating runs of the two builds in the tracing comparison and of the two sweeps in
 # the reuse comparison. DIV2A_BENCH_EVALUATIONS (default "fast") lists the voxel processor's
@@ -163,3 +164,6 @@ cat "$tmp"/trace*.csv "$tmp"/notrace*.csv | awk -F, -v out="$perf/tracing_cost.c
       printf "%s,%s,%.6e,%.6e,%.4f,%.4f,%.4f,%s\n", s, clock, a, b, d, na, nb, verdict > out
     }
   }'
+
+echo; echo "== level 3 (loosely timed) against level 2 on the standard scenarios"
+/usr/bin/python3 "$root/scripts/compare_levels.py" "$build/div2a" "$perf/loosely_timed.csv"
