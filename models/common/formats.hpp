@@ -21,6 +21,16 @@ constexpr int kSegmentCount = 1 << kSegmentBits;  // lookup table entries (3.6)
 using VoxelValue = std::uint16_t;  // 0..4095
 using SegmentNumber = std::uint8_t;
 
+// A voxel as the loading broadcast carries it (2.3; machine/central_processor): one 32-bit word,
+// the value in bits 11:0 and the segment number in bits 19:12.
+constexpr std::uint32_t volume_word(VoxelValue value, SegmentNumber segment) {
+  return static_cast<std::uint32_t>(value & kValueMax) | static_cast<std::uint32_t>(segment) << kValueBits;
+}
+constexpr VoxelValue word_value(std::uint32_t word) { return static_cast<VoxelValue>(word & kValueMax); }
+constexpr SegmentNumber word_segment(std::uint32_t word) {
+  return static_cast<SegmentNumber>(word >> kValueBits & ((1u << kSegmentBits) - 1));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Coordinates and increment vector: Q11.12 two's complement, 23 bits per component.
 // The 12 fraction bits are exactly the interpolation weights of 3.5 ("12 bit interpolation

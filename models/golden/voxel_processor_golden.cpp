@@ -200,14 +200,11 @@ void GoldenVoxelProcessor::store_row(int y, int z, const std::uint32_t* words, i
   const std::size_t row = memory_->index(Voxel3{0, y, z});
   for (int x = 0; x < std::min(c, clen); ++x) {
     if (!is_stored(stored + static_cast<std::size_t>(x))) continue;  // the no-op a store would be
-    memory_->value[row + static_cast<std::size_t>(x)] = static_cast<VoxelValue>(words[x] & kValueMax);
-    memory_->segment[row + static_cast<std::size_t>(x)] = static_cast<SegmentNumber>(words[x] >> kValueBits & 0xFF);
+    memory_->value[row + static_cast<std::size_t>(x)] = word_value(words[x]);
+    memory_->segment[row + static_cast<std::size_t>(x)] = word_segment(words[x]);
   }
 }
 
-namespace {
-// Operands as the port registers hold them: points and increments are 23-bit Q11.12, voxel
-// coordinates 11-bit integers (docs/arithmetic.md), values 12 bits.
 Instruction register_view(const Instruction& raw) {
   Instruction in = raw;
   in.voxel = Voxel3{wrap_int(raw.voxel.x), wrap_int(raw.voxel.y), wrap_int(raw.voxel.z)};
@@ -216,7 +213,6 @@ Instruction register_view(const Instruction& raw) {
   in.value = static_cast<VoxelValue>(raw.value & kValueMax);
   return in;
 }
-}  // namespace
 
 void GoldenVoxelProcessor::execute(const Instruction& raw, std::vector<ResultRecord>& out) {
   const Instruction in = register_view(raw);

@@ -29,11 +29,15 @@ struct GradientDetail {
 // The next ray point: the fraction adders' sum with the carry into the integer part (3.5, 3.7).
 FixedPoint3 advance(const FixedPoint3& p, const FixedPoint3& increment);
 Voxel3 integer_part(const FixedPoint3& p);
+// The operands as the port registers hold them, as execute() takes them: points and increments
+// 23-bit Q11.12, voxel coordinates 11-bit integers (docs/arithmetic.md), values 12 bits.
+Instruction register_view(const Instruction& raw);
 
 class GoldenVoxelProcessor {
  public:
   GoldenVoxelProcessor(const VoxelProcessorConfig& config, int processor);
-  // Reading `memory` from the start (share_memory), which must be a clen^3 volume.
+  // Reading `memory` from the start, which must be a clen^3 volume; any voxel this processor
+  // stores must hold what a store would have put there (memory_ below).
   GoldenVoxelProcessor(const VoxelProcessorConfig& config, int processor, std::shared_ptr<Volume> memory);
 
   // Runs one instruction and appends its result records (none for stores, LUT writes, etc).
@@ -62,10 +66,8 @@ class GoldenVoxelProcessor {
   // n: points of the segment from p on (until the first point outside the own subcubes).
   std::uint32_t segment_length(const FixedPoint3& p, const FixedPoint3& increment) const;
 
-  // Reads from `memory` from now on (the loosely-timed voxel processors of a machine share the
-  // volume the broadcast gave them all: loosely_timed/). Any voxel this processor stores must hold
-  // what a store would have put there.
-  void share_memory(std::shared_ptr<Volume> memory) { memory_ = std::move(memory); }
+  // The memory it reads (shared when made with one: the loosely-timed voxel processors of a
+  // machine share the volume the broadcast gave them all, loosely_timed/).
   const std::shared_ptr<Volume>& memory() const { return memory_; }
 
   const Geometry& geometry() const { return geometry_; }
@@ -81,7 +83,7 @@ class GoldenVoxelProcessor {
 
   Geometry geometry_;
   int processor_;
-  // What this processor has stored (zero elsewhere); or, shared (share_memory), a volume of which
+  // What this processor has stored (zero elsewhere); or, shared (the constructor's), a volume of which
   // it reads only what it stores: octet_stored() and locate() decide before every read. A store
   // into a shared memory first makes it this processor's own copy.
   std::shared_ptr<Volume> memory_;

@@ -150,7 +150,7 @@ void VoxelProcessor::catch_up(const sc_core::sc_time& now) {
   const std::int64_t target = static_cast<std::int64_t>(cycle_at(now));
   // Behind the pipeline (target < cycle_) it does nothing: a port access refuses that itself
   // (catch_up_access), a frame's end says so (finish_at).
-  if (lt_) return void(lt_->advance(std::max<std::int64_t>(target, static_cast<std::int64_t>(cycle_))));
+  if (lt_) return void(lt_->advance(static_cast<std::uint64_t>(target)));  // (nothing when behind)
   if (trace_ && cycle_ > trace_->last) close_tracing();  // past the waveform's window: skip idle cycles again
   while (static_cast<std::int64_t>(cycle_) < target) {
     const std::uint64_t gap = static_cast<std::uint64_t>(target) - cycle_;

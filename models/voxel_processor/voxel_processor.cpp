@@ -162,8 +162,7 @@ std::uint64_t VoxelProcessor::store_volume(const Volume& volume) {
     for (int y = 0; y < volume.clen; ++y) {
       for (int x = 0; x < volume.clen; ++x) {
         const Voxel3 v{x, y, z};
-        row[static_cast<std::size_t>(x)] = static_cast<std::uint32_t>(volume.value_at(v) & kValueMax) |
-                                           static_cast<std::uint32_t>(volume.segment_at(v)) << kValueBits;
+        row[static_cast<std::size_t>(x)] = volume_word(volume.value_at(v), volume.segment_at(v));
       }
       cycles += store_row(y, z, row.data(), volume.clen);
     }
@@ -171,8 +170,8 @@ std::uint64_t VoxelProcessor::store_volume(const Volume& volume) {
 }
 
 std::uint64_t VoxelProcessor::store_row(int y, int z, const std::uint32_t* words, int clen) {
-  auto value_of = [&](int x) { return static_cast<VoxelValue>(words[x] & kValueMax); };
-  auto segment_of = [&](int x) { return static_cast<SegmentNumber>(words[x] >> kValueBits & 0xFF); };
+  auto value_of = [&](int x) { return word_value(words[x]); };
+  auto segment_of = [&](int x) { return word_segment(words[x]); };
   // (With a record in flight the stores go one by one, as at the fast level: the bulk store would run past its write.)
   if (lt_ && lt_->instruction_count() == 0 && !lt_->records_in_flight()) return lt_->store_row(y, z, words, clen);
   const bool bulk = !lt_ && ag_.fifo_count() == 0 && !ag_.controller().state().busy && (idle() || only_stores_in_flight_);

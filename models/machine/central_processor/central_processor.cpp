@@ -44,8 +44,8 @@ sc_core::sc_time CentralProcessor::broadcast(const Volume& volume) {
   for (std::uint64_t r = 0; r < burst.rows; ++r) {
     const std::size_t first = static_cast<std::size_t>(r) * static_cast<std::size_t>(clen);
     for (int x = 0; x < clen; ++x)
-      row[static_cast<std::size_t>(x)] = static_cast<std::uint32_t>(volume.value[first + static_cast<std::size_t>(x)] & kValueMax) |
-                                         static_cast<std::uint32_t>(volume.segment[first + static_cast<std::size_t>(x)]) << kValueBits;
+      row[static_cast<std::size_t>(x)] =
+          volume_word(volume.value[first + static_cast<std::size_t>(x)], volume.segment[first + static_cast<std::size_t>(x)]);
     burst.row = r;
     write_payload(t, kBroadcastBase + 4 * first, row.data(), 4 * clen);
     iSocketBus->b_transport(t, delay);

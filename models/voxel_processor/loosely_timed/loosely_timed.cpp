@@ -68,10 +68,8 @@ bool LooselyTimedPipeline::push(const Instruction& in) {
       if (exceeded) {  // min(13+m, 2+n) needs the segment's n
         r.threshold_exceeded = true;
         r.m = q.points;
-        // (the operands as the port registers hold them, as execute() takes them: 23-bit points)
-        const FixedPoint3 p{wrap_coord(in.point.x), wrap_coord(in.point.y), wrap_coord(in.point.z)};
-        const FixedPoint3 d{wrap_coord(in.increment.x), wrap_coord(in.increment.y), wrap_coord(in.increment.z)};
-        r.n = golden().segment_length(p, d);
+        const Instruction operands = golden::register_view(in);  // as execute() took them
+        r.n = golden().segment_length(operands.point, operands.increment);
       }
       q.blocking = golden::blocking_cycles(op, r);
     }
@@ -239,14 +237,14 @@ std::uint64_t LooselyTimedPipeline::store_row(int y, int z, const std::uint32_t*
     if (pass_ == shared_->latest_pass) shared_->latest_rows = std::max(shared_->latest_rows, rows_);
     if (written < pass_) {  // the first processor of this pass to receive the row
       for (int x = 0; x < n; ++x) {
-        v.value[row + static_cast<std::size_t>(x)] = static_cast<VoxelValue>(words[x] & kValueMax);
-        v.segment[row + static_cast<std::size_t>(x)] = static_cast<SegmentNumber>(words[x] >> kValueBits & 0xFF);
+        v.value[row + static_cast<std::size_t>(x)] = word_value(words[x]);
+        v.segment[row + static_cast<std::size_t>(x)] = word_segment(words[x]);
       }
       written = pass_;
     } else {
       for (int x = 0; x < n; ++x)
-        if (v.value[row + static_cast<std::size_t>(x)] != (words[x] & kValueMax) ||
-            v.segment[row + static_cast<std::size_t>(x)] != (words[x] >> kValueBits & 0xFF))
+        if (v.value[row + static_cast<std::size_t>(x)] != word_value(words[x]) ||
+            v.segment[row + static_cast<std::size_t>(x)] != word_segment(words[x]))
           throw std::logic_error("loosely-timed voxel processor " + std::to_string(processor_) +
                                  ": row (y " + std::to_string(y) + ", z " + std::to_string(z) +
                                  ") differs from the one another processor sharing its memory received");

@@ -76,7 +76,7 @@ class LooselyTimedPipeline {
     std::uint32_t blocking;     // pipeline cycles stage 1 is held (3.8)
     std::uint32_t records;      // how many of pending_'s records are this instruction's
     std::uint32_t points;       // n (trace), or the end record's point for a search
-    bool exceeded;              // search stopped at the threshold, or a segment cut by the counter
+    bool exceeded;              // a search stopped at the threshold (its record at the m-th point)
     std::uint64_t arrival;      // the pipeline cycle it can enter stage 1 at the earliest
   };
   struct Pending {
