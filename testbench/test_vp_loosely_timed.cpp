@@ -274,8 +274,7 @@ namespace {
 std::vector<std::uint32_t> row_words(const Volume& v, int y, int z) {
   std::vector<std::uint32_t> w(static_cast<std::size_t>(v.clen));
   for (int x = 0; x < v.clen; ++x)
-    w[static_cast<std::size_t>(x)] = static_cast<std::uint32_t>(v.value_at({x, y, z}) & kValueMax) |
-                                     static_cast<std::uint32_t>(v.segment_at({x, y, z})) << kValueBits;
+    w[static_cast<std::size_t>(x)] = volume_word(v.value_at({x, y, z}), v.segment_at({x, y, z}));
   return w;
 }
 struct Pair {
