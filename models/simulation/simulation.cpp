@@ -82,13 +82,6 @@ std::string classification_text(const Classification& c, const render::RenderPar
 // cycles from FrameStats, link bytes from FrameStats::hops (each a 48-byte message over one link
 // direction), final values written from FrameStats::rays_finished, and from stats.json the DSPs'
 // "dsps[i].busy_ms" and the bus's "bus.transfers".
-// A bank's reads; the loosely-timed level's estimate of its processor's reads counted in bank 0
-// (its banks are not used: docs/scheduler.md, "Evaluation levels").
-std::uint64_t bank_reads_of(const machine::Div2aMachine& m, int i, int b) {
-  const vp::VoxelProcessor& v = m.image_processor(i).voxel_processor;
-  return v.bank(b).reads() + (b == 0 ? v.estimated_bank_reads() : 0);
-}
-
 cost::Activity frame_activity(const machine::Div2aMachine& m, const machine::MachineParams& mp, const machine::FrameStats& s,
                               const nlohmann::ordered_json& stats, const std::vector<std::uint64_t>& reads0,
                               const std::vector<std::uint64_t>& writes0) {
@@ -99,7 +92,7 @@ cost::Activity frame_activity(const machine::Div2aMachine& m, const machine::Mac
     for (int b = 0; b < kBankCount; ++b) {
       const vp::SramBank& bank = m.image_processor(i).voxel_processor.bank(b);
       const std::size_t k = static_cast<std::size_t>(i * kBankCount + b);
-      a.sram_reads += bank_reads_of(m, i, b) - reads0[k];
+      a.sram_reads += bank.reads() - reads0[k];
       a.sram_writes += bank.writes() - writes0[k];
     }
     const vp::VoxelProcessorStats& v = s.vp[static_cast<std::size_t>(i)];
@@ -359,7 +352,7 @@ RunResult run(const Prepared& pr, const RunOptions& o) {
   std::vector<std::uint64_t> bank_reads, bank_writes;  // after loading: the energy model counts the frame's accesses
   for (int i = 0; i < g.p; ++i)
     for (int b = 0; b < kBankCount; ++b) {
-      bank_reads.push_back(bank_reads_of(m, i, b));
+      bank_reads.push_back(m.image_processor(i).voxel_processor.bank(b).reads());
       bank_writes.push_back(m.image_processor(i).voxel_processor.bank(b).writes());
     }
   clock.lap(r.wall.load_s, r.wall.load_cpu);

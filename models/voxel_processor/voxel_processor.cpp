@@ -239,7 +239,6 @@ void VoxelProcessor::set_lockstep_check(bool on) {
   lockstep_check_ = on;
 }
 
-std::uint64_t VoxelProcessor::estimated_bank_reads() const { return lt_ ? lt_->estimated_bank_reads() : 0; }
 
 bool VoxelProcessor::inject_sram_bit_flip(const Voxel3& v, int bit, int& bank, std::uint32_t& address) {
   refuse_loosely_timed("an SRAM bit flip");

@@ -204,9 +204,6 @@ class VoxelProcessor : public sc_core::sc_module {
   // (The per-cycle evaluation never skips: it evaluates every stage of every cycle.)
   void set_idle_skip(bool on) { idle_skip_ = on && !per_cycle_; }
   Evaluation evaluation() const { return params_.evaluation; }
-  // The loosely-timed evaluation's estimate of the frame's SRAM reads (its banks are not used;
-  // the energy model adds it); 0 at the other levels, whose banks count their own.
-  std::uint64_t estimated_bank_reads() const;
   const std::optional<LockstepMismatch>& lockstep_mismatch() const { return mismatch_; }
   // Flips bit `bit` of the controller state of chip 0 (AG), 1 (VI) or 2 (SI) before cycle `at`.
   void inject_controller_upset(int chip, std::uint64_t at, int bit);

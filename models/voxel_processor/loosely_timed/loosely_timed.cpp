@@ -81,14 +81,15 @@ bool LooselyTimedPipeline::push(const Instruction& in) {
       for (std::size_t i = 0; i + 1 < scratch_.size(); ++i)
         if (!(scratch_[i].flags & kFlagError)) octets += op == Opcode::Trace1 && !(scratch_[i].flags & kFlagGradientInvalid) ? 7 : 1;
     }
-    bank_reads_ += kBankCount * octets;
+    count_octet_reads(octets);
   } else {
     q.blocking = golden::blocking_cycles(op);
     if (op == Opcode::Resample || op == Opcode::ResampleGradient) {
       const ResultRecord& r = scratch_.front();
-      if (!(r.flags & kFlagError)) bank_reads_ += kBankCount * (op == Opcode::ResampleGradient && !(r.flags & kFlagGradientInvalid) ? 7 : 1);
+      if (!(r.flags & kFlagError)) count_octet_reads(op == Opcode::ResampleGradient && !(r.flags & kFlagGradientInvalid) ? 7 : 1);
     } else if (op == Opcode::ReadVoxel && !(scratch_.front().flags & kFlagError)) {
-      bank_reads_ += 1;
+      const Voxel3 v = golden::register_view(in).voxel;  // the bank its parities select (3.4)
+      owner_.bank((v.z & 1) << 2 | (v.y & 1) << 1 | (v.x & 1)).count_reads(1);
     }
   }
   queue_.push_back(q);
@@ -108,6 +109,10 @@ void LooselyTimedPipeline::share_memory(LooselyTimedPipeline& with) {
   }
   shared_ = with.shared_;
   golden_ = std::make_unique<golden::GoldenVoxelProcessor>(memory_config_, processor_, shared_->volume);
+}
+
+void LooselyTimedPipeline::count_octet_reads(std::uint64_t octets) {
+  for (int b = 0; b < kBankCount; ++b) owner_.bank(b).count_reads(octets);  // an octet is one word of each bank
 }
 
 bool LooselyTimedPipeline::flush() {

@@ -65,9 +65,6 @@ class LooselyTimedPipeline {
   // volume would cost 1 GB and more time than the frame.
   void share_memory(LooselyTimedPipeline& with);
 
-  // Octet reads the frame's accesses would make (8 per stored octet an access reads, an
-  // estimate: the energy model's SRAM reads at this level, docs/scheduler.md).
-  std::uint64_t estimated_bank_reads() const { return bank_reads_; }
   void set_issue_log(std::vector<IssueEvent>* log) { issue_log_ = log; }
 
  private:
@@ -88,6 +85,9 @@ class LooselyTimedPipeline {
   void issue();                        // the queue's head enters stage 1 in pipeline cycle t_
   void count_run(std::uint64_t n);     // n pipeline cycles without an event
   void count_fills(std::uint64_t n);
+  // The SRAM reads the accesses would make, an estimate counted in the owner's banks (the energy
+  // model's action counts, docs/scheduler.md): a word of each bank per stored octet read.
+  void count_octet_reads(std::uint64_t octets);
 
   // The shared copy: which loading pass wrote each row (y, z) last.
   struct SharedMemory {
@@ -120,7 +120,6 @@ class LooselyTimedPipeline {
   std::size_t issued_pending_ = 0; // how many of pending_ have their write cycle
   std::deque<ResultRecord> fifo_;  // the result FIFO
   std::vector<ResultRecord> scratch_;
-  std::uint64_t bank_reads_ = 0;
   std::vector<IssueEvent>* issue_log_ = nullptr;
   VoxelProcessor& owner_;
 };

@@ -91,6 +91,9 @@ class SramBank : public Chip {
   // energy model's action counts (docs/cost.md). A deselected bank draws only its standby current
   // and counts nothing.
   std::uint64_t reads() const { return reads_; }
+  // The loosely-timed evaluation's estimate of the reads its accesses would make (its banks have
+  // no storage and see no access): counted here, so that the energy model reads every level alike.
+  void count_reads(std::uint64_t n) { reads_ += n; }
   std::uint64_t writes() const { return writes_; }
   // Test and fault-injection access to the array (a bit flip in a bank).
   VoxelValue peek_value(std::uint32_t a) const { return value_of(checked_word(a)); }
