@@ -104,10 +104,10 @@ VoxelProcessor::~VoxelProcessor() {
   }
 }
 
-bool VoxelProcessor::instruction_fifo_full() const { return lt_ ? lt_->instruction_fifo_full() : ag_.fifo_full(); }
-int VoxelProcessor::instruction_count() const { return lt_ ? lt_->instruction_count() : ag_.fifo_count(); }
-int VoxelProcessor::result_count() const { return lt_ ? lt_->result_count() : vi_.result_count(); }
-bool VoxelProcessor::held() const { return lt_ ? lt_->held() : ag_.holdIn.read(); }
+bool VoxelProcessor::lt_instruction_fifo_full() const { return lt_->instruction_fifo_full(); }
+int VoxelProcessor::lt_instruction_count() const { return lt_->instruction_count(); }
+int VoxelProcessor::lt_result_count() const { return lt_->result_count(); }
+bool VoxelProcessor::lt_held() const { return lt_->held(); }
 ResultRecord VoxelProcessor::lt_result_head() const { return lt_->result_count() ? lt_->result_head() : ResultRecord{}; }
 bool VoxelProcessor::lt_flush() { return lt_->flush(); }
 bool VoxelProcessor::lt_idle() const { return lt_->idle(); }

@@ -90,12 +90,13 @@ class VoxelProcessor : public sc_core::sc_module {
   ~VoxelProcessor() override;
 
   // ---- Direct interface (what a port write of the OPCODE register does) ----
-  bool instruction_fifo_full() const;
-  int instruction_count() const;
+  // (Inline for the cycle-exact levels, whose ports and DSP polls ask at every access.)
+  bool instruction_fifo_full() const { return lt_ ? lt_instruction_fifo_full() : ag_.fifo_full(); }
+  int instruction_count() const { return lt_ ? lt_instruction_count() : ag_.fifo_count(); }
   // Copies the operands into the three chips' FIFO copies; false when the FIFO is full.
   // FifoClock is executed at once (no pipeline cycle).
   bool push(const Instruction& in);
-  int result_count() const;
+  int result_count() const { return lt_ ? lt_result_count() : vi_.result_count(); }
   // The head of the result FIFOs (both halves); a zero record when empty.
   ResultRecord result_head() const {
     ResultRecord r;
@@ -156,7 +157,7 @@ class VoxelProcessor : public sc_core::sc_module {
            (!ever_issued_ || t_ >= last_access_t_ + kStageFifoWrite);
   }
   // The last cycle held every stage (the result FIFO took no record): the hold wire to the AG.
-  bool held() const;
+  bool held() const { return lt_ ? lt_held() : ag_.holdIn.read(); }
   // Runs the clock up to simulated time `now` (a port access at that time sees the pipeline there).
   void catch_up(const sc_core::sc_time& now);
   // A port access at `now` (the processor interface): catch_up(now), and refused (std::logic_error
@@ -274,7 +275,11 @@ class VoxelProcessor : public sc_core::sc_module {
  private:
   void skip_idle_cycles(std::uint64_t n);
   void refuse_loosely_timed(const char* what) const;
-  ResultRecord lt_result_head() const;
+  ResultRecord lt_result_head() const;  // the loosely-timed pipeline's (its class is not known here)
+  bool lt_instruction_fifo_full() const;
+  int lt_instruction_count() const;
+  int lt_result_count() const;
+  bool lt_held() const;
   bool lt_flush();
   bool lt_idle() const;
   void count_cycle(const IssueDecision& da, bool in_instruction, bool waiting);  // the statistics of a pipeline cycle
