@@ -639,8 +639,9 @@ RunResult run_frame(const Prepared& pr, const RunOptions& o, StopPoller* poller)
   clock.lap(r.wall.golden_s, r.wall.golden_cpu);
 
   if (interrupted()) throw Interrupted();
-  // Elaboration (the modules and their memories: 0.1-0.3 s at the paper's size) is the one step a
-  // stop waits for; the loading's broadcast asks every 256 rows.
+  // Elaboration does not ask for a stop: it takes about 30 ms at the paper's size, the banks' arrays
+  // being the kernel's zero pages (common/zeroed_bytes.hpp). The loading's broadcast asks every
+  // 256 rows.
   phase(Phase::Elaborate);
   fresh_simcontext();  // this run's modules in a simulation of their own
   const std::unique_ptr<machine::Div2aMachine> built = build_machine(pr);

@@ -12,6 +12,7 @@
 #include <systemc>
 
 #include "common/formats.hpp"
+#include "common/zeroed_bytes.hpp"
 #include "voxel_processor/chip_wires.hpp"
 #include "voxel_processor/ports.hpp"
 
@@ -38,7 +39,7 @@ class SramBank : public Chip {
         dataOut(*this, "data_to_vi_si", {{"value lines", kValueBits}, {"segment lines", kSegmentBits}}),
         index_(static_cast<std::size_t>(index)),
         select_bit_(static_cast<std::uint8_t>(1u << index)),
-        bytes_(storage ? 3 * static_cast<std::size_t>(depth) + 1 : 0, 0),
+        bytes_(storage ? 3 * static_cast<std::size_t>(depth) + 1 : 0),
         depth_(depth),
         access_time_ns_(access_time_ns) {}
 
@@ -108,13 +109,13 @@ class SramBank : public Chip {
   };
   Contents contents() const {
     checked_word(0);
-    return Contents{bytes_, reads_, writes_};
+    return Contents{bytes_.copy(), reads_, writes_};
   }
   // Only into a bank nothing has accessed yet, of the same depth (a model error otherwise).
   void restore(const Contents& c) {
     if (c.bytes.size() != bytes_.size() || reads_ != 0 || writes_ != 0)
       throw std::logic_error(std::string(name()) + ": a reused loading does not fit this bank (depth, or accessed already)");
-    bytes_ = c.bytes;
+    bytes_.assign(c.bytes);
     reads_ = c.reads;
     writes_ = c.writes;
   }
@@ -143,17 +144,17 @@ class SramBank : public Chip {
   // whose top byte belongs to the next word (the array has one byte to spare at its end).
   std::uint32_t word(std::uint32_t a) const {
     std::uint32_t w;
-    std::memcpy(&w, &bytes_[3 * static_cast<std::size_t>(a)], 4);
+    std::memcpy(&w, bytes_.data() + 3 * static_cast<std::size_t>(a), 4);
     return w & kWordMask;
   }
   void set_word(std::uint32_t a, std::uint32_t w) {
     std::uint32_t four;
-    std::memcpy(&four, &bytes_[3 * static_cast<std::size_t>(a)], 4);
+    std::memcpy(&four, bytes_.data() + 3 * static_cast<std::size_t>(a), 4);
     four = (four & ~kWordMask) | (w & kWordMask);
-    std::memcpy(&bytes_[3 * static_cast<std::size_t>(a)], &four, 4);
+    std::memcpy(bytes_.data() + 3 * static_cast<std::size_t>(a), &four, 4);
   }
   static constexpr std::uint32_t kWordMask = (1u << 24) - 1;
-  std::vector<std::uint8_t> bytes_;
+  ZeroedBytes bytes_;  // zero until the loading writes it (reset clears the bank, 3.3)
   std::uint64_t reads_ = 0, writes_ = 0;
   std::uint32_t depth_;
   double access_time_ns_;

@@ -4,7 +4,11 @@
 // select per bank, and zero on the data lines of a deselected bank.
 #include <catch2/catch.hpp>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <cstdint>
+#include <fstream>
 #include <stdexcept>
 
 #include "testbench/voxel_processor/chip_stand_ins.hpp"
@@ -107,4 +111,34 @@ TEST_CASE("SRAM bank: every word reads zero after reset, and an address beyond t
   const vp::BankWord w = b.cycle(9, kMe);
   CHECK(w.value == 0x800);
   CHECK(w.segment == 0x01);
+}
+
+namespace {
+// This process's resident memory, from /proc/self/statm (its second field, in pages).
+std::size_t resident_bytes() {
+  std::ifstream f("/proc/self/statm");
+  std::size_t size = 0, resident = 0;
+  f >> size >> resident;
+  return resident * static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
+}
+}  // namespace
+
+TEST_CASE("SRAM bank: its array is not written at construction (the kernel's zero pages), and reads zero until stored",
+          "[vp][sram_bank]") {
+  // Elaboration builds 128 banks at the paper's size and cannot stop for Ctrl-C: a bank that
+  // wrote its 12 MB here would make it 128 times slower than the loading's page-by-page writes.
+  vptest::fresh_simcontext();
+  constexpr std::uint32_t kDepth = 1u << 22;  // 4M words, 12 MB
+  const std::size_t before = resident_bytes();
+  vp::SramBank bank("large_bank", kIndex, kDepth, 22, 20.0);
+  const std::size_t after = resident_bytes();
+  CHECK(after - std::min(after, before) < (1u << 20));
+  for (std::uint32_t a : {0u, 1u, kDepth / 2, kDepth - 1}) {
+    CHECK(bank.peek_value(a) == 0);
+    CHECK(bank.peek_segment(a) == 0);
+  }
+  bank.poke_value(kDepth - 1, 0xFFF);  // the last word, and the spare byte after it
+  CHECK(bank.peek_value(kDepth - 1) == 0xFFF);
+  CHECK(bank.peek_segment(kDepth - 1) == 0);
+  CHECK(bank.peek_value(kDepth - 2) == 0);
 }
