@@ -308,17 +308,24 @@ void Div2aMachine::finish_frame() {
   // This frame's diagnoses only: the checks keep every frame's of a sequence.
   stats_.diagnoses.assign(checks_.diagnoses.begin() + static_cast<std::ptrdiff_t>(frame_first_diagnosis_),
                           checks_.diagnoses.end());
+  stats_.stopped_by_check = checks_.stopped;
+  bool in_flight = checks_.stopped_in_flight;
   for (int i = 0; i < geometry_.p; ++i)
-    if (const auto& mm = ips_[static_cast<std::size_t>(i)]->voxel_processor.lockstep_mismatch())
+    if (const auto& mm = ips_[static_cast<std::size_t>(i)]->voxel_processor.lockstep_mismatch()) {
       stats_.diagnoses.push_back("lockstep: processor " + std::to_string(i) + "'s controller copies disagree at cycle " +
                                  std::to_string(mm->cycle - frame_start_cycle_[static_cast<std::size_t>(i)]) + " of the frame (" +
                                  std::to_string(mm->cycle) + " since reset): " + mm->what);
-  check_conservation();
+      stats_.stopped_by_check = in_flight = true;  // it stops the frame at once
+    }
+  check_conservation(in_flight);
 }
 
 // Conservation: every started ray reaches the frame buffer exactly once, and every ray message sent
-// is received. Names the first pixels that break it.
-void Div2aMachine::check_conservation() {
+// is received. Names the first pixels that break it. A moving frame a check stopped at once (the
+// lockstep or routing check) has rays and messages on their way, not lost: only a pixel written
+// more often than started is a fault then. After the watchdog's stop nothing moved: what is
+// missing is lost, and named.
+void Div2aMachine::check_conservation(bool stopped) {
   const int w = params_.render.view.width;
   std::vector<std::uint8_t> started(static_cast<std::size_t>(stats_.pixels), 0);
   for (const auto& ip : ips_)
@@ -328,7 +335,7 @@ void Div2aMachine::check_conservation() {
   std::uint64_t missing = 0, twice = 0;
   for (std::size_t px = 0; px < started.size(); ++px) {
     const std::uint32_t n = fbu.writes(px);
-    if (started[px] == n) continue;
+    if (started[px] == n || (stopped && n < started[px])) continue;
     (n < started[px] ? missing : twice)++;
     if (named++ < 5)
       stats_.diagnoses.push_back("conservation: pixel (" + std::to_string(px % static_cast<std::size_t>(w)) + ", " +
@@ -338,7 +345,7 @@ void Div2aMachine::check_conservation() {
   if (missing || twice)
     stats_.diagnoses.push_back("conservation: " + std::to_string(missing) + " pixels never finished, " + std::to_string(twice) +
                                " written more often than started");
-  if (stats_.messages != stats_.messages_received)
+  if (stats_.messages != stats_.messages_received && !stopped)
     stats_.diagnoses.push_back("conservation: " + std::to_string(stats_.messages) + " ray messages sent, " +
                                std::to_string(stats_.messages_received) + " received");
 }

@@ -39,6 +39,7 @@ struct FrameStats {
   // not complete (a check stopped it, or nothing was left to happen), the simulated time it ran.
   sc_core::sc_time frame_time = sc_core::SC_ZERO_TIME;
   bool complete = false;                                    // every pixel done and no check stopped it
+  bool stopped_by_check = false;                            // a check (its diagnosis says which) stopped it
   std::uint64_t load_cycles = 0;                            // store cycles of each voxel processor
   std::uint64_t broadcast_bursts = 0;                       // the volume's rows on the central bus
   sc_core::sc_time broadcast_time = sc_core::SC_ZERO_TIME;  // the volume on the central bus
@@ -110,7 +111,7 @@ class Div2aMachine : public sc_core::sc_module {
  private:
   void start_frame();  // what is armed at the frame's start: faults, waveforms, statistics
   void finish_frame();
-  void check_conservation();
+  void check_conservation(bool stopped_in_flight);
   void progress();
   std::uint64_t done() const;
 

@@ -209,7 +209,8 @@ ordered_json frame_statistics(const Scenario& sc, const std::string& source, mac
   j["time_origin"] = "the frame's start: frame_ms and every busy time count from it; load_ms is the loading before it";
   j["frame_ms"] = r6(frame_ms);
   j["frame_complete"] = s.complete;  // false: a check stopped it, frame_ms is the time it ran
-  j["frames_per_second"] = r6(ratio(1e3, frame_ms));
+  // No rate for a frame that did not complete: its time is how long it ran, not a frame's.
+  j["frames_per_second"] = s.complete ? ordered_json(r6(ratio(1e3, frame_ms))) : ordered_json(nullptr);
   j["bound_by"] = bound;
   j["busiest_dsp_work_ms"] = r6(dsp_work);
   j["its_polling_ms"] = r6(pp.dsp_wait);

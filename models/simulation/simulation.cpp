@@ -408,7 +408,8 @@ void sequence_frames(const Prepared& pr, const scenario::Scenario& sc, machine::
                                   {"each_pixel_once", c.each_pixel_once}});
   };
   summary(0, sc.machine.render.view, r.stats, r.check);
-  for (int n = 1; n < q.frames; ++n) {
+  bool complete = r.frame.complete;  // a stopped frame ends the sequence
+  for (int n = 1; n < q.frames && complete; ++n) {
     scenario::Scenario s = sc;
     render::ViewParams& v = s.machine.render.view;
     v.azimuth_deg = static_cast<float>(v.azimuth_deg + n * q.azimuth_step_deg);
@@ -434,7 +435,7 @@ void sequence_frames(const Prepared& pr, const scenario::Scenario& sc, machine::
                                   " values differ from the golden renderer");
     if (!c.each_pixel_once) r.check.diagnoses.push_back("sequence: frame " + std::to_string(n) + ": not every pixel once");
     for (const std::string& d : c.diagnoses) r.check.diagnoses.push_back("sequence: frame " + std::to_string(n) + ": " + d);
-    if (!f.complete) break;  // a stopped frame ends the sequence
+    complete = f.complete;
   }
   double total = 0, lo = ms.empty() ? 0 : ms[0], hi = lo;
   for (double x : ms) total += x, lo = std::min(lo, x), hi = std::max(hi, x);
@@ -451,7 +452,8 @@ void sequence_frames(const Prepared& pr, const scenario::Scenario& sc, machine::
       {"frames", ms.size()},
       {"azimuth_step_deg", q.azimuth_step_deg},
       {"elevation_step_deg", q.elevation_step_deg},
-      {"frames_per_second", r6(total > 0 ? 1e3 * static_cast<double>(ms.size()) / total : 0)},
+      {"frames_per_second",  // none over a frame that did not complete
+       complete ? ordered_json(r6(total > 0 ? 1e3 * static_cast<double>(ms.size()) / total : 0)) : ordered_json(nullptr)},
       {"frame_ms", {{"min", r6(lo)}, {"mean", r6(mean)}, {"max", r6(hi)}, {"stddev", r6(sd)}}},
       {"all_bit_identical",
        std::all_of(frames.begin(), frames.end(), [](const ordered_json& f) { return f["bit_identical_to_golden"].get<bool>(); })},
@@ -697,7 +699,8 @@ RunResult run_frame(const Prepared& pr, const RunOptions& o, StopPoller* poller)
   // that misses the cube).
   bool any = false;
   for (std::size_t i = 3; i < r.image.rgba.size() && !any; i += 4) any = r.image.rgba[i] > 0;
-  if (s.rays_started == 0)
+  if (!s.complete) {  // what it shows is the part it ran: no warning about what it would show
+  } else if (s.rays_started == 0)
     r.warnings.push_back(
         "the frame is all background: no ray meets the volume (view.azimuth_deg, view.elevation_deg, view.eye_distance)");
   else if (!any)
@@ -746,8 +749,15 @@ std::string report(const RunResult& r) {
   const scenario::RunCheck& check = r.check;
   std::string t;
   const double frame = stats["frame_ms"].get<double>();
-  t += printf_line("  frame: %.3f ms simulated = %.1f frames per second; bounded by %s\n", frame,
-                   stats["frames_per_second"].get<double>(), stats["bound_by"].get<std::string>().c_str());
+  if (r.frame.complete)
+    t += printf_line("  frame: %.3f ms simulated = %.1f frames per second; bounded by %s\n", frame,
+                     stats["frames_per_second"].get<double>(), stats["bound_by"].get<std::string>().c_str());
+  else  // the figures below are of the part it ran
+    t += printf_line(
+        "  frame: INCOMPLETE, %s after %.3f ms simulated with %llu of %llu rays unfinished: no frame rate; the busy times, "
+        "energy and utilisation below are of the part it ran\n",
+        r.frame.stopped_by_check ? "stopped by a check (below)" : "nothing left to happen", frame,
+        ull(r.frame.rays_started - std::min(r.frame.rays_started, r.frame.rays_finished)), ull(r.frame.rays_started));
   {  // the clock and what the memory path allows: a what-if on the SRAM changes only the slack
     const machine::MachineParams& mp = r.machine;
     const double period = mp.vp.clock_period_ns,
@@ -765,13 +775,14 @@ std::string report(const RunResult& r) {
   }
   if (stats.contains("sequence")) {  // a frame sequence
     const auto& q = stats["sequence"];
-    t += printf_line(
-        "  sequence: %d frames (the volume loaded once), %.2f frames per second over them; frame %.3f to %.3f ms (mean %.3f, sd "
-        "%.3f); %s\n",
-        q["frames"].get<int>(), q["frames_per_second"].get<double>(), q["frame_ms"]["min"].get<double>(),
-        q["frame_ms"]["max"].get<double>(), q["frame_ms"]["mean"].get<double>(), q["frame_ms"]["stddev"].get<double>(),
-        q["all_bit_identical"].get<bool>() ? "every frame bit-identical to the golden renderer"
-                                           : "NOT every frame bit-identical");
+    const std::string rate = q["frames_per_second"].is_null()
+                                 ? std::string("no frame rate (the last frame did not complete)")
+                                 : printf_line("%.2f frames per second over them", q["frames_per_second"].get<double>());
+    t += printf_line("  sequence: %d frames (the volume loaded once), %s; frame %.3f to %.3f ms (mean %.3f, sd %.3f); %s\n",
+                     q["frames"].get<int>(), rate.c_str(), q["frame_ms"]["min"].get<double>(), q["frame_ms"]["max"].get<double>(),
+                     q["frame_ms"]["mean"].get<double>(), q["frame_ms"]["stddev"].get<double>(),
+                     q["all_bit_identical"].get<bool>() ? "every frame bit-identical to the golden renderer"
+                                                        : "NOT every frame bit-identical");
   }
   const double vpt = stats["busiest_voxel_processor_ms"].get<double>();
   t += printf_line(

@@ -16,6 +16,7 @@
 #include "golden/golden_renderer.hpp"
 #include "machine/div2a_machine.hpp"
 #include "scenario/scenario.hpp"
+#include "simulation/simulation.hpp"
 #include "testbench/vp_harness.hpp"
 #include "volume/generators.hpp"
 
@@ -385,4 +386,33 @@ TEST_CASE("values outside the link, bus, watchdog and fault rules are refused by
   CHECK(error_of("faults.misroute={\"processor\": 4}") == "faults.misroute.processor: must be from 0 to 3 (got 4)");
   CHECK(error_of("faults.misroute={\"processor\": 1}") == "accepted");
   std::remove(path.c_str());
+}
+
+TEST_CASE(
+    "a frame the lockstep check stopped gives no frame rate, names no ray in flight as lost and warns of nothing it "
+    "would show",
+    "[faults][simulation]") {
+  // small_test's scenario, its VI copy of processor 1 upset at cycle 5000: the frame stops at
+  // once with 1215 of its 1227 rays on their way. It ran 3.7 ms; 270 frames/s would be a frame
+  // rate it never had, and "1 ray(s) started, 0 final value(s)" a loss that did not happen.
+  const scenario::Scenario sc = scenario::load(DIV2A_SOURCE_DIR "/scenarios/small_test.json",
+                                               {"faults.controller_upset.processor=1", "faults.controller_upset.chip=\"vi\"",
+                                                "faults.controller_upset.cycle=5000", "faults.controller_upset.bit=1"});
+  const simulation::RunResult r = simulation::run(sc);
+  INFO(all(r.check.diagnoses));
+  CHECK_FALSE(r.ok());
+  CHECK_FALSE(r.frame.complete);
+  CHECK(r.frame.stopped_by_check);
+  CHECK(r.frame.rays_finished < r.frame.rays_started);
+  CHECK(r.stats["frame_complete"] == false);
+  CHECK(r.stats["frames_per_second"].is_null());
+  CHECK(r.stats["frame_ms"].get<double>() > 0);  // the time it ran
+  CHECK(mentions(r.check.diagnoses, "lockstep: processor 1's controller copies disagree at cycle 5000"));
+  CHECK_FALSE(mentions(r.check.diagnoses, "conservation"));
+  CHECK(r.warnings.empty());  // not "the frame is fully transparent": it was cut short
+  const std::string text = simulation::report(r);
+  INFO(text);
+  CHECK(text.find("frame: INCOMPLETE, stopped by a check (below) after ") != std::string::npos);
+  CHECK(text.find("no frame rate") != std::string::npos);
+  CHECK(text.find("frames per second") == std::string::npos);
 }

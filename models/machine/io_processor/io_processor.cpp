@@ -46,8 +46,10 @@ bool IOProcessor::check_hops(const std::uint32_t* w, bool delivered) {
   const int limit = std::abs(ring_distance(from, to, p_));
   if (hops <= limit && (!delivered || hops == limit)) return true;
   checks_.stop("routing: the ray message for pixel " + std::to_string(flag::pixel(w)) + " from P" + std::to_string(from) +
-               " to P" + std::to_string(to) + " has crossed " + std::to_string(hops) + " links at P" + std::to_string(index_) +
-               ", |ddist| is " + std::to_string(limit) + (delivered ? "" : ": it was sent the wrong way round"));
+                   " to P" + std::to_string(to) + " has crossed " + std::to_string(hops) + " links at P" +
+                   std::to_string(index_) + ", |ddist| is " + std::to_string(limit) +
+                   (delivered ? "" : ": it was sent the wrong way round"),
+               true);
   return false;
 }
 
