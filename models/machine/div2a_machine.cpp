@@ -272,7 +272,9 @@ Image Div2aMachine::render_next_frame(const render::ViewParams& view) {
 
 void Div2aMachine::finish_frame() {
   const FrameBufferUnit& fbu = central_processor_.frame_buffer_unit;
-  stats_.complete = done() >= stats_.pixels && !checks_.stopped;
+  stats_.out_of_time = false;
+  for (const auto& ip : ips_) stats_.out_of_time = stats_.out_of_time || ip->ray_tracing_processor().out_of_time();
+  stats_.complete = done() >= stats_.pixels && !checks_.stopped && !stats_.out_of_time;
   stats_.frame_time = (stats_.complete ? fbu.last_write() : sc_core::sc_time_stamp()) - frame_origin_;
   const sc_core::sc_time end = frame_origin_ + stats_.frame_time;
   // Each unit's statistics closed at the frame's end; each voxel processor's clock runs to it.

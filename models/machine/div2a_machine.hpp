@@ -38,10 +38,11 @@ struct FrameStats {
   // The frame's length: the last final value's arrival in the frame buffer; for a frame that did
   // not complete (a check stopped it, or nothing was left to happen), the simulated time it ran.
   sc_core::sc_time frame_time = sc_core::SC_ZERO_TIME;
-  bool complete = false;                                    // every pixel done and no check stopped it
-  bool stopped_by_check = false;                            // a check (its diagnosis says which) stopped it
-  std::uint64_t load_cycles = 0;                            // store cycles of each voxel processor
-  std::uint64_t broadcast_bursts = 0;                       // the volume's rows on the central bus
+  bool complete = false;               // every pixel done and no check stopped it
+  bool stopped_by_check = false;       // a check (its diagnosis says which) stopped it
+  bool out_of_time = false;            // a DSP's clock passed half of SystemC's time range (ray_tracing_processor.hpp)
+  std::uint64_t load_cycles = 0;       // store cycles of each voxel processor
+  std::uint64_t broadcast_bursts = 0;  // the volume's rows on the central bus
   sc_core::sc_time broadcast_time = sc_core::SC_ZERO_TIME;  // the volume on the central bus
   sc_core::sc_time load_time = sc_core::SC_ZERO_TIME;       // the slower of the bus and the stores
   std::vector<vp::VoxelProcessorStats> vp;                  // per processor, over the frame (docs/statistics.md)

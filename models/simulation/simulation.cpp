@@ -384,6 +384,23 @@ Validation validate(const scenario::Scenario& sc, const std::vector<std::string>
 
 RunResult run(const scenario::Scenario& sc, const RunOptions& options) { return run(prepare(sc, true, options.stop), options); }
 
+// A frame whose DSP clock passed half of SystemC's time range (2^64 of its resolution, 213 days at
+// 1 ps; ray_tracing_processor.hpp) would have wrapped: the keys that make the DSP that slow are bad
+// input, refused in one line. Its length is not known before it runs: the check is made by the DSP
+// as it goes, at a time nothing has been written.
+void refuse_out_of_time(const Prepared& pr, const machine::FrameStats& s) {
+  if (!s.out_of_time) return;
+  const machine::DspCostModel& d = pr.machine.dsp;
+  const double limit_days = sc_core::sc_time::from_value(machine::RayTracingProcessor::kTimeLimit).to_seconds() / 86400;
+  throw std::runtime_error((pr.scenario.file.empty() ? std::string("div2a") : pr.scenario.file) +
+                           ": dsp.cycle_ns: the frame's simulated time " + "passed " + printf_line("%.0f", limit_days) +
+                           " days, half of what SystemC's time can count, with a DSP cycle of " +
+                           printf_line("%g", d.effective_cycle_ns()) + " ns (dsp.cycle_ns " + printf_line("%g", d.cycle_ns) +
+                           " / dsp.speed_factor " + printf_line("%g", d.speed_factor) + ")" +
+                           (d.cost_model == machine::DspCostModelKind::Estimated ? " and the dsp.*_cycles given" : "") +
+                           ": too slow a DSP to simulate (the paper's frame is 0.6 s)");
+}
+
 // A frame sequence: frames 2..N of the scenario's rotation on the machine loaded once,
 // each against the golden renderer of its view; stats.json's "sequence" gives each frame's time,
 // bound and check, and the rate over the sequence with its spread. Frame 1 is the run's frame.
@@ -417,6 +434,7 @@ void sequence_frames(const Prepared& pr, const scenario::Scenario& sc, machine::
     golden::RenderStats gs;
     const Image want = golden::render(pr.volume, s.machine.render, &gs);
     const Image got = m.render_next_frame(v);
+    refuse_out_of_time(pr, m.stats());
     r.sequence.push_back(got);
     const machine::FrameStats& f = m.stats();
     scenario::RunCheck c;
@@ -664,6 +682,7 @@ RunResult run_frame(const Prepared& pr, const RunOptions& o, StopPoller* poller)
   phase(Phase::Frame);
   r.image = m.render_frame();
   if (interrupted()) throw Interrupted();
+  refuse_out_of_time(pr, m.stats());
   clock.lap(r.wall.frame_s, r.wall.frame_cpu);
   if (o.inspect) o.inspect(m);
   r.frame = m.stats();

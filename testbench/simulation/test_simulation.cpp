@@ -150,3 +150,32 @@ TEST_CASE("simulation: run_command prints what div2a run prints and returns its 
   CHECK(text.find("wrote " + o.out + "/: frame.exr, frame.png, stats.json") != std::string::npos);
   CHECK(errors == "div2a: " + kSmall + ": machine.p: must be a power of two from 1 to 128 (got 3)\n");
 }
+
+TEST_CASE("simulation: a DSP too slow for SystemC's time range is refused in one line, exit 2, nothing written", "[simulation]") {
+  // Each key inside its range: a 1 ms DSP cycle and a million cycles a task make small_test's frame
+  // pass 2^64 ps, where SystemC's time wraps without a word (it ended in an internal E549 from a
+  // port access "in the model's past"). The DSP stops at half of the range, before its own time can
+  // wrap, and the run names the keys.
+  TempDir t;
+  const fs::path err = t.path / "e.txt";
+  std::FILE* fo = std::fopen((t.path / "o.txt").c_str(), "w");
+  std::FILE* fe = std::fopen(err.c_str(), "w");
+  simulation::RunCommandOptions o;
+  o.out = (t.path / "run").string();
+  const std::vector<std::string> slow = {
+      "dsp.cycle_ns=10000",           "dsp.speed_factor=0.01",        "dsp.cost_model=\"estimated\"", "dsp.shade_cycles=1000000",
+      "dsp.ray_setup_cycles=1000000", "dsp.composite_cycles=1000000", "dsp.message_cycles=1000000",   "view.pixels=96"};
+  CHECK(simulation::run_command(kSmall, slow, o, fo, fe) == 2);
+  std::fclose(fo);
+  std::fclose(fe);
+  const std::string errors = slurp(err);
+  CHECK(errors == "div2a: " + kSmall +
+                      ": dsp.cycle_ns: the frame's simulated time passed 107 days, half of what SystemC's time can count, "
+                      "with a DSP cycle of 1e+06 ns (dsp.cycle_ns 10000 / dsp.speed_factor 0.01) and the dsp.*_cycles "
+                      "given: too slow a DSP to simulate (the paper's frame is 0.6 s)\n");
+  CHECK_FALSE(fs::exists(o.out));
+  // The same DSP 1000 times faster: a frame of 15 hours, which runs (1000 times it, 619 days, would not fit).
+  std::vector<std::string> faster = slow;
+  faster[1] = "dsp.speed_factor=10";
+  CHECK(simulation::run(scenario::load(kSmall, faster)).frame.complete);
+}

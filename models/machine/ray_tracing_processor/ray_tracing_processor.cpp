@@ -101,6 +101,13 @@ void RayTracingProcessor::mark() {
   if (!polling_) work_horizon_ = reached_;
 }
 
+void RayTracingProcessor::stop_out_of_time() {
+  out_of_time_ = true;
+  sc_core::sc_stop();
+  qk_.reset();
+  for (;;) sc_core::wait(never_);  // the simulation has stopped: this process is not resumed
+}
+
 void RayTracingProcessor::wait_for(Waiting w) {
   waiting_ = w;
   waiting_since_ = sc_core::sc_time_stamp() + qk_.get_local_time();

@@ -80,6 +80,11 @@ class RayTracingProcessor : public sc_core::sc_module {
     fast_polls_ = on;
   }
   static constexpr std::uint64_t kPollLookahead = 1u << 16;  // cycles; a record comes far sooner
+  // SystemC's time is a 64-bit count (2^64 ps, 213 days at the default resolution) that wraps
+  // without a word: the DSP's clock stops the simulation once it is past half of it, before its own
+  // time (simulated time plus its quantum's offset, at most one task beyond) could wrap.
+  static constexpr std::uint64_t kTimeLimit = std::uint64_t(1) << 63;  // in sc_time's resolution
+  bool out_of_time() const { return out_of_time_; }
   void set_event_trace(TraceRecorder* t) { events_ = t; }
 
   // What the DSP waits for now (for the watchdog's diagnosis), and since when.
@@ -134,9 +139,11 @@ class RayTracingProcessor : public sc_core::sc_module {
   void mark();                           // before the DSP's process may be suspended: how far its clock has gone
   void sync() {
     mark();
+    if (reached_.value() > kTimeLimit) stop_out_of_time();
     qk_.sync();
   }
   void wait_for(Waiting w);
+  [[noreturn]] void stop_out_of_time();
 
   int index_;
   MachineParams params_;
@@ -164,6 +171,8 @@ class RayTracingProcessor : public sc_core::sc_module {
   FinalWords final_words_{};
   std::deque<RayMessage> inbox_;  // ray messages for this processor
   sc_core::sc_event inbox_event_;
+  bool out_of_time_ = false;
+  sc_core::sc_event never_;  // what a DSP out of time waits for
   Waiting waiting_ = Waiting::Nothing;
   vp::VoxelProcessor* voxel_processor_ = nullptr;
   bool fast_polls_ = true, polling_ = false;
