@@ -270,6 +270,7 @@ if(DIV2A_BUILD_TESTS)
     testbench/simulation/test_sweep.cpp
     testbench/output/test_gtkwave_layout.cpp
     testbench/output/test_vcd_writer.cpp
+    testbench/output/test_image_io.cpp
     testbench/timing/test_clocking.cpp
     testbench/machine/test_machine.cpp
     testbench/machine/test_decoupling.cpp

@@ -162,6 +162,14 @@ inline bool fault_on(const FaultParams& f, const std::string& name) {
   const bool* on = fault_switch(f, name);
   return on && *on;
 }
+// The faults by their keys under `faults` (docs/faults.md), each one fault_switch knows.
+inline constexpr std::array<const char*, 7> kFaultNames = {
+    "sram_bit_flip", "controller_upset", "drop_message", "duplicate_message", "stuck_link", "misroute", "stuck_result_fifo"};
+inline bool any_fault_on(const FaultParams& f) {
+  for (const char* name : kFaultNames)
+    if (fault_on(f, name)) return true;
+  return false;
+}
 
 // Checks that run with the frame (docs/faults.md).
 constexpr double kMinWatchdogUs = 0.001;  // a shorter period than 1 ns (1000 ticks of SystemC's 1 ps) is refused

@@ -73,17 +73,35 @@ Image read_exr(const std::string& path) {
   }
 }
 
+namespace {
+// libpng's error: its text and the errno of the write that failed (a full disk), kept for the one
+// line the caller throws; libpng's own handler would print a second line on stderr.
+struct PngError {
+  std::string what;
+  int err = 0;
+};
+[[noreturn]] void on_png_error(png_structp png, png_const_charp message) {
+  auto* e = static_cast<PngError*>(png_get_error_ptr(png));
+  e->err = errno;
+  e->what = message ? message : "";
+  png_longjmp(png, 1);
+}
+void on_png_warning(png_structp, png_const_charp) {}
+}  // namespace
+
 void write_png(const std::string& path, const Image& image) {
   const std::string tmp = path + ".part";
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw std::runtime_error(path + ": cannot open for writing");
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  if (!f) throw std::runtime_error(path + ": cannot write PNG (" + std::strerror(errno) + ")");
+  PngError error;
+  errno = 0;  // what a failed write leaves is the cause; a libpng error without one gives its text
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &error, on_png_error, on_png_warning);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info || setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
     std::fclose(f);
     std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot write PNG");
+    throw std::runtime_error(path + ": cannot write PNG (" + (error.err ? std::strerror(error.err) : error.what) + ")");
   }
   png_init_io(png, f);
   png_set_IHDR(png, info, static_cast<png_uint_32>(image.width), static_cast<png_uint_32>(image.height), 8, PNG_COLOR_TYPE_RGBA,
@@ -102,9 +120,10 @@ void write_png(const std::string& path, const Image& image) {
   }
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
-  if (std::fclose(f) != 0) {
+  if (std::fclose(f) != 0) {  // a full disk often shows only here, at the last buffer's write
+    const int err = errno;
     std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot write PNG");
+    throw std::runtime_error(path + ": cannot write PNG (" + std::strerror(err) + ")");
   }
   commit(tmp, path);
 }

@@ -502,8 +502,7 @@ Scenario finish(const Reader& r, const Sections& s, Scenario sc) {
   machine::MachineParams& mp = sc.machine;
   const std::string& path = r.file();
   const machine::FaultParams& f = mp.faults;
-  const bool any_fault = f.sram_bit_flip.on || f.controller_upset.on || f.drop_message.on || f.duplicate_message.on ||
-                         f.stuck_link.on || f.misroute.on || f.stuck_result_fifo.on;
+  const bool any_fault = machine::any_fault_on(f);
   // The loosely-timed level has no stages, banks or controllers (docs/scheduler.md, "Evaluation
   // levels"): what needs them is refused, naming the key.
   if (mp.vp.evaluation == vp::Evaluation::LooselyTimed) {

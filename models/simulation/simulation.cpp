@@ -608,9 +608,7 @@ void refuse_before_work(const scenario::Scenario& sc, const machine::MachinePara
                              ": trace.format \"fst\": GTKWave's vcd2fst is not on the PATH (Debian package gtkwave, "
                              "which scripts/setup.sh installs)");
   if (sc.sequence.frames > 1) {  // a frame sequence injects no fault (each frame would inject it again)
-    const machine::FaultParams& f = mp.faults;
-    if (f.sram_bit_flip.on || f.controller_upset.on || f.drop_message.on || f.duplicate_message.on || f.stuck_link.on ||
-        f.misroute.on || f.stuck_result_fifo.on)
+    if (machine::any_fault_on(mp.faults))
       throw std::runtime_error((sc.file.empty() ? std::string("scenario") : sc.file) +
                                ": sequence.frames: must be 1 with a fault injected (each frame would inject it again)");
   }

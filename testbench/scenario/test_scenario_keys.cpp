@@ -148,3 +148,24 @@ TEST_CASE("scenario keys: a run's scenario.json, run again, gives the same stats
   const simulation::RunResult rb = simulation::run(b);
   CHECK(ra.stats.dump(2) == rb.stats.dump(2));
 }
+
+TEST_CASE("scenario keys: the faults' sections are the machine's fault names, and each alone is a fault on",
+          "[scenario][keys][faults]") {
+  // Every `faults.<name>.*` key names one of kFaultNames, and every name has keys: a fault added
+  // to one list and not the other fails here.
+  std::set<std::string> sections;
+  for (const scenario::ScenarioKey& k : scenario::scenario_keys())
+    if (k.path.rfind("faults.", 0) == 0) sections.insert(k.path.substr(7, k.path.find('.', 7) - 7));
+  const std::set<std::string> names(machine::kFaultNames.begin(), machine::kFaultNames.end());
+  CHECK(sections == names);
+  CHECK_FALSE(machine::any_fault_on(machine::FaultParams{}));
+  for (const char* name : machine::kFaultNames) {
+    INFO(name);
+    machine::FaultParams f;
+    bool* on = machine::fault_switch(f, name);
+    REQUIRE(on != nullptr);
+    *on = true;
+    CHECK(machine::any_fault_on(f));
+    CHECK(machine::fault_on(f, name));
+  }
+}
