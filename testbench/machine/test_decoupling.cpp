@@ -178,6 +178,16 @@ TEST_CASE("decoupling: what bounds the frame, per component", "[decoupling]") {
   CHECK(b["bus_ms"] == r.stats["bus_ms"]);
 }
 
+TEST_CASE("decoupling: scenarios/vp_bound.json is bounded by the voxel processors, as its name says", "[decoupling]") {
+  // Its DSPs, their register accesses and links are fast enough; with the register accesses at
+  // one voxel-processor clock (25 ns) the counted software's accesses make the DSPs bound it.
+  const std::string file = DIV2A_SOURCE_DIR "/scenarios/vp_bound.json";
+  const simulation::RunResult r = run(file, {});
+  CHECK(r.ok());
+  CHECK(r.stats["bound_by"] == "the voxel processors");
+  CHECK(run(file, {"dsp.port_access_ns=25"}).stats["bound_by"] == "the ray tracing processors (DSPs)");
+}
+
 TEST_CASE("decoupling: with several instructions waiting, structural hazards still do not occur", "[decoupling]") {
   // With one instruction in flight structural_hazard stays 0 trivially. With eight in
   // flight and a fast DSP the instruction FIFO holds several instructions, yet none waits while
