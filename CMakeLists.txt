@@ -275,6 +275,7 @@ if(DIV2A_BUILD_TESTS)
     testbench/machine/test_decoupling.cpp
     testbench/machine/test_machine_transactions.cpp
     testbench/machine/ring_link/test_ring_link.cpp
+    testbench/machine/ring_link/test_token_in_frame.cpp
     testbench/machine/central_bus/test_central_bus.cpp
     testbench/machine/io_processor/test_ring_routing.cpp
     testbench/machine/ray_tracing_processor/test_ray_tracing_processor.cpp
@@ -289,7 +290,8 @@ if(DIV2A_BUILD_TESTS)
     testbench/scenario/test_statistics.cpp
     testbench/float_renderer/test_float_reference.cpp
     testbench/rendering/test_ray_software.cpp
-    testbench/cost/test_cost.cpp)
+    testbench/cost/test_cost.cpp
+    testbench/cost/test_energy_frame.cpp)
   target_include_directories(div2a_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(div2a_tests PRIVATE DIV2A_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   target_link_libraries(div2a_tests PRIVATE div2a_simulation div2a_checks div2a_golden div2a_golden_renderer div2a_float_renderer div2a_output div2a_machine div2a_scenario div2a_voxel_processor div2a_volume Catch2::Catch2
