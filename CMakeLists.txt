@@ -276,7 +276,7 @@ if(DIV2A_BUILD_TESTS)
     testbench/machine/test_decoupling.cpp
     testbench/machine/test_machine_transactions.cpp
     testbench/machine/ring_link/test_ring_link.cpp
-    testbench/machine/ring_link/test_token_in_frame.cpp
+    testbench/machine/test_token_in_frame.cpp
     testbench/machine/central_bus/test_central_bus.cpp
     testbench/machine/io_processor/test_ring_routing.cpp
     testbench/machine/ray_tracing_processor/test_ray_tracing_processor.cpp
