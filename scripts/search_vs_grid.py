@@ -49,10 +49,13 @@ def configuration(r, keys):
 def run_search(binary, spec_path, seed, out, jobs, changes=None, answers=None):
     spec = json.load(open(spec_path))
     spec["seed"] = seed
-    spec["scenario"] = os.path.join(os.path.dirname(os.path.abspath(spec_path)), spec["scenario"])
     spec.update(changes or {})
     os.makedirs(os.path.dirname(out), exist_ok=True)
     path = out + ".json"
+    # The scenario as a path from the written search file, which div2a search resolves from there:
+    # the results name no folder of the machine that made them.
+    scenario = os.path.join(os.path.dirname(os.path.abspath(spec_path)), spec["scenario"])
+    spec["scenario"] = os.path.relpath(scenario, os.path.dirname(os.path.abspath(path)))
     if os.path.isfile(os.path.join(out, "trials.csv")):  # made by an earlier run of this script (pruned)
         return spec, rows(os.path.join(out, "trials.csv"))
     with open(path, "w") as f:
