@@ -29,7 +29,7 @@ done
 for s in sweep_p sweep_sram sweep_ilv sweep_link sweep_fifo sweep_speedups sweep_cost sweep_cost_ilv sweep_cost_rays \
          sweep_dsp sweep_dsp_links sweep_dsp_paper sweep_vp_bound_sram sweep_vp_bound_fifo; do
   "$build/div2a" sweep "scenarios/$s.json" --out "$out/$s"
-  rm -f "$out/$s"/run*.log "$out/$s"/run*.status
+  rm -f "$out/$s"/run*.log "$out/$s"/run*.status "$out/$s"/sweep.lock
 done
 /usr/bin/python3 "$root/scripts/plot_sweeps.py" "$out"
 /usr/bin/python3 "$root/scripts/plot_sweep_dsp.py" "$out"
