@@ -298,13 +298,15 @@ if(DIV2A_BUILD_TESTS)
   target_link_libraries(div2a_tests PRIVATE div2a_simulation div2a_checks div2a_golden div2a_golden_renderer div2a_float_renderer div2a_output div2a_machine div2a_scenario div2a_voxel_processor div2a_volume Catch2::Catch2
                         div2a_c40 PkgConfig::SYSTEMC Threads::Threads)
   target_compile_options(div2a_tests PRIVATE ${DIV2A_WARNINGS})
+  # --warn NoTests: a CTest entry whose name runs no test case fails instead of passing empty (a
+  # test name with a ';' is two CMake list items, and each ran nothing).
   if(DIV2A_SANITIZE)
     # The per-test SystemC contexts are left to the process's end on purpose (vp_harness.hpp).
-    catch_discover_tests(div2a_tests PROPERTIES TIMEOUT 600 ENVIRONMENT
+    catch_discover_tests(div2a_tests EXTRA_ARGS --warn NoTests PROPERTIES TIMEOUT 600 ENVIRONMENT
                          "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/testbench/lsan.supp")
   else()
     # No unit test takes a minute here (the slowest about 25 s): one that does has gone wrong.
-    catch_discover_tests(div2a_tests PROPERTIES TIMEOUT 120)
+    catch_discover_tests(div2a_tests EXTRA_ARGS --warn NoTests PROPERTIES TIMEOUT 120)
   endif()
 
   # The command line: bad input gives one clear line and a non-zero exit.
@@ -425,5 +427,5 @@ if(DIV2A_BUILD_TESTS)
   target_compile_definitions(div2a_c40_tests PRIVATE DIV2A_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   target_link_libraries(div2a_c40_tests PRIVATE div2a_c40 div2a_rendering Catch2::Catch2)
   target_compile_options(div2a_c40_tests PRIVATE ${DIV2A_WARNINGS})
-  catch_discover_tests(div2a_c40_tests TEST_PREFIX "c40." PROPERTIES TIMEOUT 60)
+  catch_discover_tests(div2a_c40_tests TEST_PREFIX "c40." EXTRA_ARGS --warn NoTests PROPERTIES TIMEOUT 60)
 endif()

@@ -157,9 +157,12 @@ refused "gather over a named pipe" "$dir/local/run2.log: is not a regular file" 
 rm "$dir/local/run2.log" && mv "$dir/run2.log" "$dir/local/run2.log"
 # A stats.json that is JSON but not a run's statistics: a failed row naming the key, not a library's text.
 cp "$dir/local/run4/stats.json" "$dir/stats4.json" && echo '{"bus": 3}' > "$dir/local/run4/stats.json"
-rc=0; "$bin" sweep "$dir/s.json" --out "$dir/local" --gather > /dev/null 2>&1 || rc=$?
+rc=0; "$bin" sweep "$dir/s.json" --out "$dir/local" --gather > "$dir/gather4.txt" 2>&1 || rc=$?
 [ "$rc" -eq 1 ] && grep -q '^4,.*,"run 4 ended with status 0 but run4/stats.json has no vp_clock_period_ns (not a run.s statistics)"$' \
   "$dir/local/sweep.csv" || bad "a malformed run4/stats.json: exit $rc, row $(sed -n 6p "$dir/local/sweep.csv")"
+# The summary points at the file that holds the cause, the stats.json, not the run's log.
+grep -q "^  run 4 failed:.* ($dir/local/run4/stats.json has no vp_clock_period_ns (not a run.s statistics))$" "$dir/gather4.txt" ||
+  bad "a malformed run4/stats.json: the summary says $(grep 'run 4 failed' "$dir/gather4.txt")"
 cp "$dir/stats4.json" "$dir/local/run4/stats.json"
 "$bin" sweep "$dir/s.json" --out "$dir/local" --gather > /dev/null 2>&1
 cmp -s "$csv" "$dir/local/sweep.csv" || bad "the restored runs do not gather to the sweep's CSV"

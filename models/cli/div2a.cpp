@@ -196,7 +196,12 @@ std::string see(const std::string& dir, std::size_t i) {
 void print_failed(const simulation::SweepRow& row, const std::string& dir) {
   std::string params;
   for (const std::string& s : row.parameters) params += " " + s;
-  std::printf("  run %zu failed:%s%s\n", row.index, params.c_str(), see(dir, row.index).c_str());
+  // A run that ended well but left no statistics to read: the cause is its stats.json, not its log.
+  const std::string but = " ended with status 0 but ";
+  const std::size_t at = row.error.find(but);
+  const std::string where =
+      at != std::string::npos ? " (" + dir + "/" + row.error.substr(at + but.size()) + ")" : see(dir, row.index);
+  std::printf("  run %zu failed:%s%s\n", row.index, params.c_str(), where.c_str());
 }
 
 // A scenario file, or the defaults when none is given (clocking, vp-check).

@@ -1,9 +1,11 @@
 #include "output/trace_events.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <stdexcept>
 #include <utility>
@@ -44,7 +46,7 @@ void TraceRecorder::complete(int processor, int track, const char* name, double 
 std::uint64_t TraceRecorder::write(const std::string& path) const {
   const std::string tmp = path + ".part";
   FILE* f = std::fopen(tmp.c_str(), "w");
-  if (!f) throw std::runtime_error(path + ": cannot write the trace");
+  if (!f) throw std::runtime_error(path + ": cannot write the trace (" + std::strerror(errno) + ")");
   // Timestamps are in microseconds (the format's unit), with nanosecond resolution.
   std::fprintf(f,
                "{\"displayTimeUnit\":\"ns\",\"otherData\":{\"model\":\"DIV2A\",\"time_origin\":\"the first frame's start: ts 0 "
@@ -128,9 +130,15 @@ std::uint64_t TraceRecorder::write(const std::string& path) const {
   }
   std::fprintf(f, "\n]}\n");
   const long bytes = std::ftell(f);
-  if (std::ferror(f) || std::fclose(f) != 0 || std::rename(tmp.c_str(), path.c_str()) != 0) {
+  // Closed either way; the cause (a full disk: No space left on device) in the one line.
+  const bool written = !std::ferror(f);
+  int err = written ? 0 : errno;
+  const bool closed = std::fclose(f) == 0;
+  if (!closed && !err) err = errno;
+  if (!written || !closed || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    if (!err) err = errno;
     std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot write the trace");
+    throw std::runtime_error(path + ": cannot write the trace (" + std::strerror(err) + ")");
   }
   return static_cast<std::uint64_t>(bytes);
 }

@@ -118,7 +118,13 @@ void VcdWriter::emit(int handle) {
 void VcdWriter::write(const char* s, std::size_t n) {
   bytes_ += n;
   if (!file_) return;
-  if (std::fwrite(s, 1, n, file_) != n) throw std::runtime_error(path_ + ": write failed (" + std::strerror(errno) + ")");
+  // Written from inside the simulation's processes, where an exception would become SystemC's
+  // own multi-line report: the first failure is kept, the file closed, and close() says it.
+  if (std::fwrite(s, 1, n, file_) != n) {
+    failure_ = path_ + ": write failed (" + std::strerror(errno) + ")";
+    std::fclose(file_);
+    file_ = nullptr;
+  }
 }
 
 std::uint64_t VcdWriter::max_bytes(std::uint64_t times, std::uint64_t changes_per_time) const {
@@ -129,6 +135,11 @@ std::uint64_t VcdWriter::max_bytes(std::uint64_t times, std::uint64_t changes_pe
 }
 
 void VcdWriter::close() {
+  if (!failure_.empty()) {  // said once
+    std::string f;
+    f.swap(failure_);
+    throw std::runtime_error(f);
+  }
   if (!file_) return;
   if (!header_done_) time(0);
   // The last buffered bytes go out here: a full disk is said now, not left as a short file.

@@ -33,6 +33,8 @@ class VcdWriter {
   // value wider than its variable keeps its low bits.
   void time(std::uint64_t ps);
   void set(int handle, std::uint64_t value);
+  // Throws, naming the file, what failed: the first write (a write does not throw: it runs inside
+  // the simulation's processes), or the last buffer's flush.
   void close();
   std::uint64_t bytes_written() const { return bytes_; }
   // At most what the file takes after the declarations, for `times` sample times with each
@@ -53,6 +55,7 @@ class VcdWriter {
   };
   std::FILE* file_ = nullptr;
   std::string path_;
+  std::string failure_;  // the first write that failed, said by close()
   std::vector<std::string> scopes_;
   std::vector<Var> vars_;
   bool header_done_ = false;

@@ -91,9 +91,16 @@ int run_program(const std::vector<std::string>& argv, std::string& out, std::str
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  // In a process group of its own, so that a timeout kills what it started too (a wrapper
+  // script's children would otherwise be left running).
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+  posix_spawnattr_setpgroup(&attr, 0);
   pid_t pid = 0;
-  const int rc = posix_spawnp(&pid, args[0], &fa, nullptr, args.data(), environ);
+  const int rc = posix_spawnp(&pid, args[0], &fa, &attr, args.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
+  posix_spawnattr_destroy(&attr);
   close(po[1]);
   close(pe[1]);
   if (rc != 0) {
@@ -112,7 +119,7 @@ int run_program(const std::vector<std::string>& argv, std::string& out, std::str
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - clock::now()).count();
     if (left <= 0) {  // a program that never answers (a hung controller): killed, said so
       timed_out = true;
-      kill(pid, SIGKILL);
+      kill(-pid, SIGKILL);
       break;
     }
     const int ready = poll(fds, 2, static_cast<int>(std::min<long long>(left, 1000)));
@@ -143,7 +150,7 @@ int run_program(const std::vector<std::string>& argv, std::string& out, std::str
     if (w < 0 && errno != EINTR) return -1;
     if (w == 0 && clock::now() > deadline) {
       timed_out = true;
-      kill(pid, SIGKILL);
+      kill(-pid, SIGKILL);
     } else if (w == 0) {
       usleep(10000);
     }
@@ -292,7 +299,7 @@ std::string submit_slurm(const SlurmPlan& p, const std::string& dir_given) {
   if (rc != 0) {
     hold.refused();
     if (rc == kTimedOut)
-      throw std::runtime_error("--slurm: sbatch " + err + ": the job may have been submitted (look with squeue; " + dir_given +
+      throw std::runtime_error("--slurm: " + err + ": the job may have been submitted (look with squeue; " + dir_given +
                                " is as it was)");
     throw std::runtime_error("--slurm: sbatch " + std::string(rc < 0 ? "could not be started" : "refused the job") +
                              (err.empty() ? "" : ": " + last_line(err)));

@@ -4,6 +4,7 @@
 // trace of each instruction from issue to its closing record (docs/traces.md).
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 #include "voxel_processor/multiplexor.hpp"
@@ -260,7 +261,14 @@ void VoxelProcessor::snapshot_in_flight(TraceState& state) const {
 void VoxelProcessor::close_tracing() {
   const std::unique_ptr<TraceState> state = std::move(trace_);  // off, even if the layout cannot be written
   TraceState& s = *state;
-  s.vcd->close();
+  // Called from the cycle loop, inside the simulation's processes, when the window ends: what
+  // fails (a full disk) is kept for finish_tracing to say, outside them, in one line.
+  try {
+    s.vcd->close();
+  } catch (const std::exception& e) {
+    tracing_failure_ = e.what();
+    return;
+  }
   traced_bytes_ = s.vcd->bytes_written();
   // GTKWave opens on the window's first issue (or its start) and a cycle before it, about 40
   // cycles wide: at zoom z its window of the layout's size spans about 4.85 * 2^-z ps (measured
@@ -270,11 +278,20 @@ void VoxelProcessor::close_tracing() {
   const double zoom = -std::log2(40.0 * static_cast<double>(trace_period_ps()) / 4.85);
   s.layout.set_view(std::max(start_ps, from >= trace_period_ps() ? from - trace_period_ps() : 0), zoom);
   if (s.first_issue_ps >= 0) s.layout.set_marker(static_cast<std::uint64_t>(s.first_issue_ps));
-  s.layout.write(gtkwave_layout_path(s.vcd_path), s.vcd_path);
+  try {
+    s.layout.write(gtkwave_layout_path(s.vcd_path), s.vcd_path);
+  } catch (const std::exception& e) {
+    tracing_failure_ = e.what();
+  }
 }
 
 std::uint64_t VoxelProcessor::finish_tracing() {
   if (trace_) close_tracing();
+  if (!tracing_failure_.empty()) {
+    std::string failure;
+    failure.swap(tracing_failure_);
+    throw std::runtime_error(failure);
+  }
   const std::uint64_t bytes = traced_bytes_;
   traced_bytes_ = 0;
   return bytes;

@@ -301,6 +301,7 @@ class VoxelProcessor : public sc_core::sc_module {
   void snapshot_in_flight(TraceState& t) const;                   // tracing.cpp: the accesses in flight when tracing starts
   void trace_cycle(bool hold, bool sync_stop, bool vi_stop, const Carries& carries);
   void trace_capture(std::uint64_t t);  // what the stages computed for the access of cycle t
+  std::string tracing_failure_;         // what close_tracing could not write, said by finish_tracing
   void close_tracing();                 // the VCD, and the GTKWave layout beside it
   std::uint64_t trace_period_ps() const { return static_cast<std::uint64_t>(params_.clock_period_ns * 1000.0 + 0.5); }
   std::uint64_t trace_ps(std::uint64_t cycle) const {  // simulated time of a cycle (time 0: cycle_origin_)

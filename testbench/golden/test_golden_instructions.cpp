@@ -98,7 +98,7 @@ TEST_CASE("lookup table write and read, and the entry in resample records", "[go
   CHECK(r[0].segment == 0);
 }
 
-TEST_CASE("resample at a grid point returns the voxel; outside the stored region it errors", "[golden]") {
+TEST_CASE("resample at a grid point returns the voxel, outside the stored region it errors", "[golden]") {
   const Volume vol = make_random_volume(64, 3);
   GoldenVoxelProcessor vp(cfg(64, 4, 1), 2);
   vp.load(vol);

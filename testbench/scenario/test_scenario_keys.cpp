@@ -63,7 +63,7 @@ TEST_CASE("scenario keys: each declared once, with a description, a unit where n
   CHECK(scenario::find_key("dsp.rays_in_flite") == nullptr);
 }
 
-TEST_CASE("scenario keys: every estimate has a range and a source, inside the key's own range; facts and choices none",
+TEST_CASE("scenario keys: every estimate has a range and a source, inside the key's own range, facts and choices none",
           "[scenario][keys]") {
   const scenario::Scenario defaults;
   int estimates = 0;

@@ -415,4 +415,5 @@ TEST_CASE(
   CHECK(text.find("frame: INCOMPLETE, stopped by a check (below) after ") != std::string::npos);
   CHECK(text.find("no frame rate") != std::string::npos);
   CHECK(text.find("frames per second") == std::string::npos);
+  CHECK(text.find("frames/s") == std::string::npos);
 }

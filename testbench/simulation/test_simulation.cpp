@@ -3,6 +3,10 @@
 // the one-line errors of bad input.
 #include <catch2/catch.hpp>
 
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -178,4 +182,39 @@ TEST_CASE("simulation: a DSP too slow for SystemC's time range is refused in one
   std::vector<std::string> faster = slow;
   faster[1] = "dsp.speed_factor=10";
   CHECK(simulation::run(scenario::load(kSmall, faster)).frame.complete);
+}
+
+TEST_CASE(
+    "simulation: a waveform write that fails inside the simulation is one line with its cause, exit 2, nothing "
+    "written",
+    "[simulation][vcd]") {
+  // The VCD is written from inside the simulation's processes, where an exception becomes
+  // SystemC's multi-line "(E549) uncaught exception" report. A file size limit makes the write
+  // fail as a full disk does (EFBIG instead of ENOSPC), without a disk to fill.
+  TempDir t;
+  const fs::path err = t.path / "e.txt";
+  std::FILE* fo = std::fopen((t.path / "o.txt").c_str(), "w");
+  std::FILE* fe = std::fopen(err.c_str(), "w");
+  simulation::RunCommandOptions o;
+  o.out = (t.path / "run").string();
+  rlimit saved{};
+  REQUIRE(getrlimit(RLIMIT_FSIZE, &saved) == 0);
+  const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);  // the write fails instead of ending the process
+  rlimit small = saved;
+  small.rlim_cur = 64 * 1024;  // above every file but the waveform
+  REQUIRE(setrlimit(RLIMIT_FSIZE, &small) == 0);
+  const int rc = simulation::run_command(
+      kSmall, {"view.pixels=12", "trace.vcd=true", "trace.processors=[0]", "trace.vcd_cycles=100000", "trace.format=\"vcd\""}, o,
+      fo, fe);
+  setrlimit(RLIMIT_FSIZE, &saved);
+  std::signal(SIGXFSZ, old_handler);
+  std::fclose(fo);
+  std::fclose(fe);
+  const std::string errors = slurp(err);
+  CHECK(rc == 2);
+  CHECK(errors.find("vp0.vcd: write failed (File too large)\n") != std::string::npos);
+  CHECK(std::count(errors.begin(), errors.end(), '\n') == 1);
+  CHECK(errors.find("E549") == std::string::npos);
+  CHECK_FALSE(fs::exists(o.out));
+  for (const auto& e : fs::directory_iterator(t.path)) CHECK(e.path().filename().string().find(".part") == std::string::npos);
 }

@@ -6,6 +6,8 @@
 
 #include <chrono>
 #include <fstream>
+#include <string>
+#include <thread>
 
 #include "simulation/slurm.hpp"
 #include "testbench/temp_files.hpp"
@@ -30,7 +32,33 @@ TEST_CASE("slurm: an external program that does not answer is killed after its t
   CHECK(simulation::run_program({"div2a-no-such-program"}, out, err, 10) == -1);
 }
 
-TEST_CASE("slurm: the job is named after the sweep; no path with a control character enters the script", "[simulation][slurm]") {
+namespace {
+// Gone, or a zombie waiting for its new parent (init) to reap it.
+bool ended(const std::string& pid) {
+  std::ifstream stat("/proc/" + pid + "/stat");
+  std::string text;
+  if (!std::getline(stat, text)) return true;
+  const std::size_t close = text.rfind(')');
+  return close != std::string::npos && close + 2 < text.size() && text[close + 2] == 'Z';
+}
+}  // namespace
+
+TEST_CASE("slurm: a program killed after its timeout takes what it started along", "[simulation][slurm]") {
+  // A wrapper (a site's sbatch script, a vcd2fst behind a shell) whose child never ends: killing
+  // the wrapper alone left the child running, its parent init.
+  std::string out, err;
+  CHECK(simulation::run_program({"sh", "-c", "sleep 30 & echo $!; wait"}, out, err, 0.3) == simulation::kTimedOut);
+  const std::string child = out.substr(0, out.find('\n'));
+  REQUIRE_FALSE(child.empty());
+  bool gone = false;
+  for (int i = 0; i < 200 && !gone; ++i) {
+    gone = ended(child);
+    if (!gone) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  CHECK(gone);
+}
+
+TEST_CASE("slurm: the job is named after the sweep, no path with a control character enters the script", "[simulation][slurm]") {
   testbench::TempDir t("div2a_slurm");
   const std::string file = (t.path / "s.json").string();
   std::ofstream(file) << R"({"name": "p: the processors' count", "volume": {"kind": "sphere", "clen": 32},
@@ -53,4 +81,11 @@ TEST_CASE("slurm: the job is named after the sweep; no path with a control chara
     CHECK_THROWS_WITH(simulation::plan_slurm(file, q),
                       Catch::StartsWith("--slurm: the working directory: a path with a control"));
   }
+}
+
+TEST_CASE("slurm: counts are said in the right number (1 array task, 2 array tasks)", "[simulation][slurm]") {
+  CHECK(simulation::counted(1, "array task") == "1 array task");
+  CHECK(simulation::counted(2, "array task") == "2 array tasks");
+  CHECK(simulation::counted(0, "point") == "0 points");
+  CHECK(simulation::counted(1, "point") == "1 point");
 }

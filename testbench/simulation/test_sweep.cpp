@@ -11,7 +11,7 @@
 using namespace div2a;
 namespace fs = std::filesystem;
 
-TEST_CASE("sweep from text: an invalid text leaves a finished sweep as it was; a valid one freezes its text",
+TEST_CASE("sweep from text: an invalid text leaves a finished sweep as it was, a valid one freezes its text",
           "[simulation][sweep]") {
   testbench::TempDir t("div2a_sweep");
   const std::string dir = (t.path / "out").string();

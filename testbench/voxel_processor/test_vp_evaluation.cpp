@@ -230,7 +230,7 @@ TEST_CASE(
   CHECK(total.peeks_refused > 5);
 }
 
-TEST_CASE("evaluations: the fast evaluation refuses what it cannot make exact, naming it; the reference makes it",
+TEST_CASE("evaluations: the fast evaluation refuses what it cannot make exact, naming it, the reference makes it",
           "[vp][evaluation]") {
   // (Every throw here is before any SystemC run: AddressSanitizer, google/sanitizers#189.)
   vptest::fresh_simcontext();

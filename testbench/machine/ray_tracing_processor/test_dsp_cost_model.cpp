@@ -225,7 +225,7 @@ TEST_CASE("DSP cost: stats.json's routines, four processors: messages to the rin
   CHECK(to_ring > 0);
 }
 
-TEST_CASE("DSP cost: dsp.grade sets the data sheet's cycle and port rate; a cycle given beside it must be the grade's",
+TEST_CASE("DSP cost: dsp.grade sets the data sheet's cycle and port rate, a cycle given beside it must be the grade's",
           "[machine][ray_tracing_processor][dsp_cost][keys]") {
   const std::string small = std::string(DIV2A_SOURCE_DIR) + "/scenarios/small_test.json";
   // SPRS038: 'C40-40 / -50 / -60 at 50 / 40 / 33 ns; their ports 16 / 20 / 24 Mbyte/s (machine_params.hpp).

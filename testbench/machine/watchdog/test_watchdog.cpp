@@ -104,7 +104,7 @@ std::vector<sc_time> every(double from_us, double step_us, int count) {
 
 }  // namespace
 
-TEST_CASE("watchdog: progress more often than once a period never stops the frame; a period without any stops it",
+TEST_CASE("watchdog: progress more often than once a period never stops the frame, a period without any stops it",
           "[machine][watchdog]") {
   vptest::fresh_simcontext();
   // A final value every 60 us from 0 to 960 us, the period 100 us, 64 pixels: 17 written.

@@ -211,7 +211,7 @@ TEST_CASE("ports: sticky bits for an empty read and a bad opcode, cleared by wri
   CHECK((after_clear & (regs::kStickyEmptyRead | regs::kStickyBadOpcode)) == 0);
 }
 
-TEST_CASE("ports: an access in the model's past is refused; direct-interface cycles take no simulated time",
+TEST_CASE("ports: an access in the model's past is refused, direct-interface cycles take no simulated time",
           "[vp][ports][evaluation]") {
   // No simulation runs here: the refusal is a throw, and under AddressSanitizer one after a
   // SystemC run trips a false stack-buffer-overflow (google/sanitizers#189).

@@ -78,7 +78,7 @@ TEST_CASE("SRAM bank: the value and the segment number are written by their own 
   CHECK(b.bank.reads() == 5u);
 }
 
-TEST_CASE("SRAM bank: deselected, it drives zero, writes nothing and counts nothing; the other banks' enables are not its own",
+TEST_CASE("SRAM bank: deselected, it drives zero, writes nothing and counts nothing, the other banks' enables are not its own",
           "[vp][sram_bank]") {
   vptest::fresh_simcontext();
   Bench b;
