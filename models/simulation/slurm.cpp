@@ -314,7 +314,8 @@ std::string submit_slurm(const SlurmPlan& p, const std::string& dir_given) {
 }
 
 std::map<std::string, std::size_t> wait_for_slurm_job(const std::string& id,
-                                                      const std::function<void(const std::string&)>& progress) {
+                                                      const std::function<void(const std::string&)>& progress,
+                                                      double completing_limit_s) {
   using clock = std::chrono::steady_clock;
   double delay = 0.2;  // seconds between polls, growing to 5 s: a long sweep asks the controller rarely
   std::string last_summary;
@@ -349,10 +350,10 @@ std::map<std::string, std::size_t> wait_for_slurm_job(const std::string& id,
         completing_since = {};
       else if (completing_since == clock::time_point{})
         completing_since = clock::now();
-      else if (clock::now() - completing_since > std::chrono::seconds(kCompletingLimitSeconds))
+      else if (clock::now() - completing_since > std::chrono::duration<double>(completing_limit_s))
         throw std::runtime_error("--wait: job " + id + ": " + counted(states["COMPLETING"], "task") +
                                  (states["COMPLETING"] == 1 ? " has" : " have") + " been COMPLETING for " +
-                                 std::to_string(kCompletingLimitSeconds) +
+                                 num(completing_limit_s) +
                                  " s (a node that died? ask the administrator; gather what ended with --gather)");
     } else if (rc > 0 && err.find("Invalid job id") != std::string::npos) {
       return ended;  // purged: it ended long ago
@@ -362,7 +363,7 @@ std::map<std::string, std::size_t> wait_for_slurm_job(const std::string& id,
       if (now - failing_since > std::chrono::seconds(60))
         throw std::runtime_error("--wait: squeue has failed for 60 s (job " + id +
                                  "; the job goes on; gather later with --gather): " +
-                                 (rc == kTimedOut ? "squeue " + err
+                                 (rc == kTimedOut ? err
                                   : rc < 0        ? std::string("squeue could not be started")
                                                   : last_line(err)));
     }

@@ -50,15 +50,16 @@ std::string submit_slurm(const SlurmPlan& plan, const std::string& dir);
 
 // Polls `squeue -h -j JOB -t all -o %T` (with accounting off, sacct does not answer) until every
 // task is in an end state or the controller has forgotten the job. `progress` gets each new
-// summary ("RUNNING 2, PENDING 1"). Returns the end states and their counts.
+// summary ("RUNNING 2, PENDING 1"). Returns the end states and their counts. Tasks left only
+// COMPLETING for `completing_limit_s` (a node that died) are reported, not waited for.
 std::map<std::string, std::size_t> wait_for_slurm_job(const std::string& job_id,
-                                                      const std::function<void(const std::string&)>& progress = {});
+                                                      const std::function<void(const std::string&)>& progress = {},
+                                                      double completing_limit_s = 300);
 
 // A program's exit status, stdout and stderr (-1 when it cannot be started: not on PATH); one
 // that has not ended after `timeout_s` is killed (SIGKILL) and gives kTimedOut, with `err` saying so.
 constexpr int kTimedOut = -2;
 constexpr double kSbatchTimeoutSeconds = 60, kSqueueTimeoutSeconds = 30;
-constexpr int kCompletingLimitSeconds = 300;  // --wait: tasks stuck COMPLETING this long are reported
 int run_program(const std::vector<std::string>& argv, std::string& out, std::string& err, double timeout_s = 60);
 
 // The states of job `job`'s tasks that have not ended ("PENDING 2, RUNNING 1"), empty when all

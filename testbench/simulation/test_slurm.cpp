@@ -5,7 +5,10 @@
 #include <catch2/catch.hpp>
 
 #include <chrono>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 
@@ -88,4 +91,26 @@ TEST_CASE("slurm: counts are said in the right number (1 array task, 2 array tas
   CHECK(simulation::counted(2, "array task") == "2 array tasks");
   CHECK(simulation::counted(0, "point") == "0 points");
   CHECK(simulation::counted(1, "point") == "1 point");
+}
+
+TEST_CASE("slurm: --wait says a task stuck COMPLETING (a node that died) instead of waiting for it", "[simulation][slurm]") {
+  // A fake squeue on the PATH: one task COMPLETING, one COMPLETED, for ever.
+  testbench::TempDir t("div2a_squeue");
+  const std::string squeue = (t.path / "squeue").string();
+  std::ofstream(squeue) << "#!/bin/sh\necho COMPLETING\necho COMPLETED\n";
+  std::filesystem::permissions(squeue, std::filesystem::perms::owner_all);
+  const std::string saved = std::getenv("PATH") ? std::getenv("PATH") : "";
+  setenv("PATH", (t.path.string() + ":" + saved).c_str(), 1);
+  std::string what;
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    simulation::wait_for_slurm_job("77", {}, 0.5);
+  } catch (const std::runtime_error& e) {
+    what = e.what();
+  }
+  setenv("PATH", saved.c_str(), 1);
+  CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10));
+  CHECK(what ==
+        "--wait: job 77: 1 task has been COMPLETING for 0.5 s (a node that died? ask the administrator; gather what ended "
+        "with --gather)");
 }
