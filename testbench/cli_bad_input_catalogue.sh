@@ -600,6 +600,8 @@ bad "sweep --slurm --out with a newline" \
   "--out: a path with a control character (newline, NUL, ...) or invalid UTF-8 cannot go into an sbatch script (got '$dir/a\nb')" \
   -- sweep "$dir/sweep.json" --out "$nl" --slurm --dry-run
 bad "--set not UTF-8" "$good: --set name: must be valid UTF-8" -- validate "$good" --set "name="$'\xff'
+bad "--set a lone surrogate in quotes" "$good: --set name: is not valid JSON (got \"a\\udc80\")" -- validate "$good" --set 'name="a\udc80"'
+bad "--set a list left open" "$good: --set trace.processors: is not valid JSON (got [0,1)" -- validate "$good" --set 'trace.processors=[0,1'
 scen sweep_nested '{"sweep": {"sweep": [{"view.pixels": [1, 2]}]}}' "sweep.sweep: a sweep cannot sweep its own sweep"
 scen sweep_nested_key '{"sweep": {"sweep.view.pixels": [1, 2]}}' "sweep.sweep.view.pixels: a sweep cannot sweep its own sweep"
 scen sweep_label_inside '{"sweep": {"view.pixels": [3], "view": [{"pixels": 5}]}}' \

@@ -231,7 +231,11 @@ void apply_override(const Reader& r, json& root, const std::string& item) {
   try {
     value = json::parse(text, depth_limit(r.file() + ": --set " + path));
   } catch (const json::exception&) {
-    value = text;  // a bare word is a string
+    // A bare word is a string; what starts as JSON text and is not (a quote left open, a lone
+    // surrogate "\udc80", a bracket) is a mistake, not a word with its quotes kept.
+    if (!text.empty() && (text.front() == '"' || text.front() == '[' || text.front() == '{'))
+      r.fail("--set " + path, "is not valid JSON (got " + text + "): a string in quotes, a list or an object must be JSON");
+    value = text;
   }
   json* node = &root;
   std::size_t start = 0;
