@@ -9,9 +9,7 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 #include <new>
-#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -44,11 +42,6 @@ class ZeroedBytes {
   const std::uint8_t* data() const { return data_; }
 
   std::vector<std::uint8_t> copy() const { return std::vector<std::uint8_t>(data_, data_ + size_); }
-  // As many bytes as this holds (a model error otherwise).
-  void assign(const std::vector<std::uint8_t>& bytes) {
-    if (bytes.size() != size_) throw std::logic_error("ZeroedBytes::assign: the sizes differ");
-    if (size_ != 0) std::memcpy(data_, bytes.data(), size_);
-  }
 
  private:
   std::uint8_t* data_ = nullptr;

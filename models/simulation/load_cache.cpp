@@ -14,13 +14,24 @@ namespace div2a::simulation {
 
 namespace {
 
+// One bank of the kept loading: its array, and its access counts at the end of the loading (what
+// a reusing bank starts from, not what the frame left).
+struct KeptBank {
+  ZeroedBytes bytes;  // empty while a machine's bank holds it
+  std::uint64_t reads = 0, writes = 0;
+};
+
 // One loading, the last kept (a sweep over the volume, the outer key, reuses each in turn; more
-// would hold a paper-sized volume's banks, about 100 MB, each).
+// would hold a paper-sized volume's banks, about 100 MB, each). Its arrays are the banks' own,
+// moved, never copied: while a run uses them they are in its machine (`lent_to`), and they come
+// back when the machine is done with them (give_back_loading).
 struct Kept {
-  bool valid = false;
+  bool valid = false;                              // the arrays are here, for a run with the same banks
+  const machine::Div2aMachine* lent_to = nullptr;  // the machine whose banks hold them
+  bool made_by_lent = false;                       // that machine made the loading (counted kept when it comes back)
   Geometry geometry;
-  Volume volume;                                           // compared exactly: no hash to collide
-  std::vector<std::vector<vp::SramBank::Contents>> banks;  // [processor][bank]
+  std::shared_ptr<const Volume> volume;      // compared exactly: no hash to collide
+  std::vector<std::vector<KeptBank>> banks;  // [processor][bank]
 };
 
 Kept& kept() {
@@ -33,10 +44,12 @@ LoadCacheCounts& counts() {
 }
 std::string last_prepared_point;  // the parent's: the signature of the last point it loaded for
 
+bool same_volume(const Volume& a, const Volume& b) { return a.clen == b.clen && a.value == b.value && a.segment == b.segment; }
+
 bool same_banks(const Kept& k, const Prepared& pr) {
   const Geometry &a = k.geometry, &b = pr.geometry;
   return k.valid && a.clen == b.clen && a.p == b.p && a.ilv == b.ilv && a.sclen == b.sclen && a.bank_depth == b.bank_depth &&
-         k.volume.clen == pr.volume.clen && k.volume.value == pr.volume.value && k.volume.segment == pr.volume.segment;
+         same_volume(*k.volume, pr.volume);
 }
 
 bool keeping = false;  // keep_loadings
@@ -46,21 +59,22 @@ bool reusable(const Prepared& pr) {
   return keeping && pr.scenario.reuse_loading && pr.machine.vp.evaluation == vp::Evaluation::Fast;
 }
 
-// `stop` (the run's, when it has one) is asked between processors: the copies take about 0.3 s at
-// the paper's size, and a stopped keep leaves nothing kept.
-void keep(const Prepared& pr, const machine::Div2aMachine& m, const std::function<bool()>& stop) {
+// After m's loading, complete: what the kept loading needs besides the arrays, which m's banks
+// keep until the machine is done with them. It replaces the loading kept before.
+void lend_fresh(const Prepared& pr, const machine::Div2aMachine& m) {
   Kept& k = kept();
-  k.valid = false;
-  k.banks.clear();
+  k = Kept{};
   k.geometry = pr.geometry;
-  k.volume = pr.volume;
-  for (int i = 0; i < pr.geometry.p; ++i) {
-    if (stop && stop()) return;
-    k.banks.emplace_back();
-    for (int b = 0; b < kBankCount; ++b) k.banks.back().push_back(m.image_processor(i).voxel_processor.bank(b).contents());
-  }
-  k.valid = true;
-  ++counts().kept;
+  k.volume = kept_volume_equal_to(pr.volume);  // the generated volume's, when it is that one
+  if (!k.volume) k.volume = std::make_shared<const Volume>(pr.volume);
+  k.banks.resize(static_cast<std::size_t>(pr.geometry.p));
+  for (int i = 0; i < pr.geometry.p; ++i)
+    for (int b = 0; b < kBankCount; ++b) {
+      const vp::SramBank& bank = m.image_processor(i).voxel_processor.bank(b);
+      k.banks[static_cast<std::size_t>(i)].push_back(KeptBank{ZeroedBytes{}, bank.reads(), bank.writes()});
+    }
+  k.lent_to = &m;
+  k.made_by_lent = true;
 }
 
 struct Generated {
@@ -68,7 +82,7 @@ struct Generated {
   std::string kind;
   unsigned seed = 0;
   int clen = 0;
-  Volume volume;
+  std::shared_ptr<const Volume> volume;  // shared with the kept loading and the golden renderer's thread
 };
 Generated& generated() {
   static Generated g;
@@ -89,13 +103,21 @@ Volume generated_volume(const scenario::VolumeSpec& spec, int clen, bool reuse, 
   Generated& g = generated();
   if (!(g.valid && g.kind == spec.kind && g.seed == spec.seed && g.clen == clen)) {
     g.valid = false;
-    g.volume = make();
+    g.volume = std::make_shared<const Volume>(make());
     g.kind = spec.kind;
     g.seed = spec.seed;
     g.clen = clen;
     g.valid = true;
   }
-  return g.volume;
+  return *g.volume;
+}
+
+std::shared_ptr<const Volume> kept_volume_equal_to(const Volume& v) {
+  const Kept& k = kept();
+  if (k.volume && same_volume(*k.volume, v)) return k.volume;
+  const Generated& g = generated();
+  if (g.valid && g.volume && same_volume(*g.volume, v)) return g.volume;
+  return nullptr;
 }
 
 namespace {
@@ -149,23 +171,57 @@ bool load_voxel_memories(machine::Div2aMachine& m, const Prepared& pr) {
     m.load();
     return false;
   }
-  const Kept& k = kept();
+  Kept& k = kept();
   if (!same_banks(k, pr)) {
+    k = Kept{};  // one loading is kept: the last one goes before this one is made, not after
     m.load();
-    if (!m.load_stopped()) keep(pr, m, m.load_stop());  // a loading cut short is no loading to keep
+    if (!m.load_stopped()) lend_fresh(pr, m);  // a loading cut short is no loading to keep
     return false;
   }
   // The broadcast as before (the bus's, the image processors' and the controllers' counts and
   // the voxel processors' cycles come from it), the banks from the kept loading.
   for (int i = 0; i < pr.geometry.p; ++i) m.image_processor(i).voxel_processor.set_stores_skip_banks(true);
   m.load();
-  for (int i = 0; i < pr.geometry.p; ++i) {
-    vp::VoxelProcessor& v = m.image_processor(i).voxel_processor;
-    v.set_stores_skip_banks(false);
-    for (int b = 0; b < kBankCount; ++b) v.bank(b).restore(k.banks[static_cast<std::size_t>(i)][static_cast<std::size_t>(b)]);
+  for (int i = 0; i < pr.geometry.p; ++i) m.image_processor(i).voxel_processor.set_stores_skip_banks(false);
+  if (m.load_stopped()) return true;  // the run ends here: the arrays stay in the cache
+  k.valid = false;
+  k.lent_to = &m;
+  k.made_by_lent = false;
+  try {
+    for (int i = 0; i < pr.geometry.p; ++i)
+      for (int b = 0; b < kBankCount; ++b) {
+        KeptBank& kb = k.banks[static_cast<std::size_t>(i)][static_cast<std::size_t>(b)];
+        m.image_processor(i).voxel_processor.bank(b).restore(kb.bytes, kb.reads, kb.writes);
+      }
+  } catch (...) {  // a model error: some arrays moved, the rest not; none is a loading any more
+    k = Kept{};
+    throw;
   }
   ++counts().reused;
   return true;
+}
+
+void give_back_loading(machine::Div2aMachine& m) noexcept {
+  Kept& k = kept();
+  if (k.lent_to != &m) return;
+  k.lent_to = nullptr;
+  const int p = k.geometry.p;
+  // A bank written since its loading (a fault's bit flip, a store in the frame) holds another loading.
+  for (int i = 0; i < p; ++i)
+    for (int b = 0; b < kBankCount; ++b) {
+      const vp::SramBank& bank = m.image_processor(i).voxel_processor.bank(b);
+      if (!bank.storage() || bank.altered() ||
+          bank.writes() != k.banks[static_cast<std::size_t>(i)][static_cast<std::size_t>(b)].writes) {
+        k = Kept{};
+        return;
+      }
+    }
+  for (int i = 0; i < p; ++i)
+    for (int b = 0; b < kBankCount; ++b)
+      k.banks[static_cast<std::size_t>(i)][static_cast<std::size_t>(b)].bytes =
+          m.image_processor(i).voxel_processor.bank(b).take_storage();
+  k.valid = true;
+  if (k.made_by_lent) ++counts().kept;
 }
 
 namespace {
@@ -216,13 +272,22 @@ void prepare_loading_for_point(const PointLoader& load, const std::vector<std::s
     if (!reusable(pr) || same_banks(kept(), pr)) return;
     fresh_simcontext();
     machine::Div2aMachine m("div2a", pr.machine, pr.volume);
+    kept() = Kept{};  // before this loading is made, as a run's
     m.load();
-    keep(pr, m, nullptr);
+    lend_fresh(pr, m);
+    give_back_loading(m);
   } catch (const std::exception&) {  // the point's run says what is wrong with it
   }
 }
 
 LoadCacheCounts load_cache_counts() { return counts(); }
+
+std::vector<const std::uint8_t*> kept_loading_storage() {
+  std::vector<const std::uint8_t*> v;
+  for (const auto& processor : kept().banks)
+    for (const KeptBank& b : processor) v.push_back(b.bytes.data());
+  return v;
+}
 
 void clear_load_cache() {
   kept() = Kept{};

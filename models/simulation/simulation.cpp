@@ -124,17 +124,19 @@ class StopPoller {
 RunResult run_frame(const Prepared& pr, const RunOptions& o, StopPoller* poller);
 
 // The golden renderer on a thread of its own (interruptibly.hpp), on its own copies of the volume
-// and the parameters.
+// and the parameters; the volume's the process keeps, when it is that one (load_cache.hpp), shared.
 template <typename Stop>
 Image golden_interruptibly(const Prepared& pr, const render::RenderParams& params, golden::RenderStats& stats, Stop&& stop) {
   struct Rendered {
     Image image;
     golden::RenderStats stats;
   };
+  std::shared_ptr<const Volume> volume = kept_volume_equal_to(pr.volume);
+  if (!volume) volume = std::make_shared<const Volume>(pr.volume);
   Rendered r = interruptibly<Rendered>(
-      [volume = pr.volume, params]() {
+      [volume, params]() {
         Rendered out;
-        out.image = golden::render(volume, params, &out.stats);
+        out.image = golden::render(*volume, params, &out.stats);
         return out;
       },
       stop);
@@ -664,6 +666,9 @@ RunResult run_frame(const Prepared& pr, const RunOptions& o, StopPoller* poller)
   fresh_simcontext();  // this run's modules in a simulation of their own
   const std::unique_ptr<machine::Div2aMachine> built = build_machine(pr);
   machine::Div2aMachine& m = *built;
+  // The banks' arrays go to the process's kept loading when the run is done with them, however it
+  // ends (load_cache.hpp): nothing below may read a bank after this goes.
+  const LoadingGiveBack give_back(m);
   phase(Phase::Load);
   const StopHook stop_hook(poller);  // made while the machine elaborates; gone before it
   std::unique_ptr<TraceRecorder> events = set_up_traces(m, sc, g, results.get());

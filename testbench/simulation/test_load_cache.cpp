@@ -4,6 +4,7 @@
 // parent's loading reaches every child. Only the same volume and geometry reuse.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
@@ -49,9 +50,10 @@ Outcome run(const fs::path& dir, const std::vector<std::string>& sets) {
   o.inspect = [&](const machine::Div2aMachine& m) {
     for (int i = 0; i < m.geometry().p; ++i)
       for (int b = 0; b < kBankCount; ++b) {
-        const vp::SramBank::Contents c = m.image_processor(i).voxel_processor.bank(b).contents();
-        out.banks.push_back(std::string(c.bytes.begin(), c.bytes.end()) + "/" + std::to_string(c.reads) + "/" +
-                            std::to_string(c.writes));
+        const vp::SramBank& bank = m.image_processor(i).voxel_processor.bank(b);
+        const std::vector<std::uint8_t> words = bank.copy_words();
+        out.banks.push_back(std::string(words.begin(), words.end()) + "/" + std::to_string(bank.reads()) + "/" +
+                            std::to_string(bank.writes()));
       }
   };
   out.result = simulation::run(scenario::load(kSmall, all), o);
@@ -117,6 +119,90 @@ TEST_CASE("loading done once: later runs of the same banks reuse them, with the 
   CHECK(checked.check.memory_words_wrong == 0);
   CHECK(checked.check.memory_words_checked > 0);
   CHECK(checked.ok());
+}
+
+namespace {
+// Each bank's array, processor by processor (the address of its storage).
+std::vector<const std::uint8_t*> bank_storage(const machine::Div2aMachine& m) {
+  std::vector<const std::uint8_t*> v;
+  for (int i = 0; i < m.geometry().p; ++i)
+    for (int b = 0; b < kBankCount; ++b) v.push_back(m.image_processor(i).voxel_processor.bank(b).storage());
+  return v;
+}
+bool all_null(const std::vector<const std::uint8_t*>& v) {
+  return std::all_of(v.begin(), v.end(), [](const std::uint8_t* a) { return a == nullptr; });
+}
+}  // namespace
+
+TEST_CASE("loading done once: the kept loading is the machine's own bank arrays, moved into the cache and back, never a copy",
+          "[simulation][load_cache]") {
+  // A copy would hold every bank twice at the peak: 100 MB more at the paper's size.
+  simulation::clear_load_cache();
+  simulation::keep_loadings(true);
+  const scenario::Scenario sc = scenario::load(kSmall, {"view.pixels=12"});
+  std::vector<const std::uint8_t*> in_frame, kept_in_frame;
+  simulation::RunOptions o;
+  o.inspect = [&](const machine::Div2aMachine& m) {
+    in_frame = bank_storage(m);
+    kept_in_frame = simulation::kept_loading_storage();
+  };
+  CHECK(!simulation::run(sc, o).loading_reused);
+  REQUIRE(in_frame.size() == 4 * kBankCount);
+  CHECK(std::none_of(in_frame.begin(), in_frame.end(), [](const std::uint8_t* a) { return a == nullptr; }));
+  CHECK(kept_in_frame.size() == in_frame.size());
+  CHECK(all_null(kept_in_frame));  // while the frame runs, the arrays are the machine's alone
+  const std::vector<const std::uint8_t*> first = in_frame;
+  CHECK(simulation::kept_loading_storage() == first);  // after it, the cache's: the same arrays
+  for (int run = 0; run < 2; ++run) {
+    INFO("reusing run " << run);
+    in_frame.clear();
+    CHECK(simulation::run(sc, o).loading_reused);
+    CHECK(in_frame == first);  // the next machine's banks have them
+    CHECK(all_null(kept_in_frame));
+    CHECK(simulation::kept_loading_storage() == first);  // and give them back
+  }
+  CHECK(simulation::load_cache_counts().kept == 1);
+  CHECK(simulation::load_cache_counts().reused == 2);
+  simulation::clear_load_cache();
+  simulation::keep_loadings(false);
+}
+
+TEST_CASE("loading done once: banks written after their loading (an SRAM bit flip) are not kept", "[simulation][load_cache]") {
+  // The loading is kept from the banks as the frame leaves them: a fault that wrote one would
+  // hand its flipped word to every later run of the volume.
+  simulation::clear_load_cache();
+  simulation::keep_loadings(true);
+  const scenario::Scenario base = scenario::load(kSmall, {"view.pixels=12"});
+  simulation::Prepared flipped = simulation::prepare(base);
+  flipped.machine.faults.sram_bit_flip.on = true;
+  flipped.machine.faults.sram_bit_flip.processor = 2;
+  flipped.machine.faults.sram_bit_flip.voxel = {48, 41, 38};
+  flipped.machine.faults.sram_bit_flip.bit = 11;
+  flipped.machine.checks.memory = true;
+  const scenario::Scenario checked = scenario::load(kSmall, {"view.pixels=12", "checks.memory=true"});
+
+  CHECK(!simulation::run(base).loading_reused);
+  REQUIRE(!simulation::kept_loading_storage().empty());
+  const simulation::RunResult f = simulation::run(flipped);  // takes the kept loading, then flips a word of it
+  CHECK(f.loading_reused);
+  CHECK(f.faults_injected.size() == 1);
+  CHECK(f.check.memory_words_wrong == 1);
+  CHECK(simulation::kept_loading_storage().empty());
+  const simulation::RunResult after = simulation::run(checked);
+  CHECK(!after.loading_reused);  // loaded anew, whole
+  CHECK(after.check.memory_checked);
+  CHECK(after.check.memory_words_wrong == 0);
+  CHECK(after.ok());
+  CHECK(simulation::run(checked).loading_reused);  // and that loading kept
+
+  // A fault on a loading of its own: not kept either.
+  simulation::clear_load_cache();
+  CHECK(!simulation::run(flipped).loading_reused);
+  CHECK(simulation::kept_loading_storage().empty());
+  CHECK(simulation::load_cache_counts().kept == 0);
+  CHECK(!simulation::run(base).loading_reused);
+  simulation::clear_load_cache();
+  simulation::keep_loadings(false);
 }
 
 TEST_CASE("loading done once: only the same volume and geometry reuse, and only the fast evaluation",

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <systemc>
@@ -96,28 +97,44 @@ class SramBank : public Chip {
   // no storage and see no access): counted here, so that the energy model reads every level alike.
   void count_reads(std::uint64_t n) { reads_ += n; }
   std::uint64_t writes() const { return writes_; }
-  // Test and fault-injection access to the array (a bit flip in a bank).
+  // Test and fault-injection access to the array (a bit flip in a bank). Either marks the bank
+  // altered: its words are no longer what its pins wrote (a kept loading must not take them).
   VoxelValue peek_value(std::uint32_t a) const { return value_of(checked_word(a)); }
   SegmentNumber peek_segment(std::uint32_t a) const { return segment_of(checked_word(a)); }
-  void poke_value(std::uint32_t a, VoxelValue v) { set_word(a, (word(a) & ~kValueMask) | (v & kValueMask)); }
-  // Bits 0..11 are the value, 12..19 the segment number of the word.
-  void flip_bit(std::uint32_t a, int bit) { set_word(a, checked_word(a) ^ 1u << bit); }
-  // The array and its access counts, to give a later bank the same loading (simulation/load_cache.hpp).
-  struct Contents {
-    std::vector<std::uint8_t> bytes;
-    std::uint64_t reads = 0, writes = 0;
-  };
-  Contents contents() const {
-    checked_word(0);
-    return Contents{bytes_.copy(), reads_, writes_};
+  void poke_value(std::uint32_t a, VoxelValue v) {
+    set_word(a, (word(a) & ~kValueMask) | (v & kValueMask));
+    altered_ = true;
   }
-  // Only into a bank nothing has accessed yet, of the same depth (a model error otherwise).
-  void restore(const Contents& c) {
-    if (c.bytes.size() != bytes_.size() || reads_ != 0 || writes_ != 0)
+  // Bits 0..11 are the value, 12..19 the segment number of the word.
+  void flip_bit(std::uint32_t a, int bit) {
+    set_word(a, checked_word(a) ^ 1u << bit);
+    altered_ = true;
+  }
+  bool altered() const { return altered_; }
+
+  // The array goes to a later bank with the same loading (simulation/load_cache.hpp) by moving it,
+  // never by a copy: at the paper's size a copy of the 128 banks is 100 MB more at the peak.
+  // Afterwards the bank has no words and refuses every access (depth 0): a model error.
+  ZeroedBytes take_storage() noexcept {
+    depth_ = 0;
+    return std::move(bytes_);
+  }
+  // Only into a bank nothing has accessed yet, with an array of the same size (a model error
+  // otherwise, and `from` is left as it was). The bank's own array goes, and with it what a poke
+  // wrote there (an SRAM bit flip's check at elaboration, which the loading would overwrite).
+  void restore(ZeroedBytes& from, std::uint64_t reads, std::uint64_t writes) {
+    if (from.size() != bytes_.size() || bytes_.empty() || reads_ != 0 || writes_ != 0)
       throw std::logic_error(std::string(name()) + ": a reused loading does not fit this bank (depth, or accessed already)");
-    bytes_.assign(c.bytes);
-    reads_ = c.reads;
-    writes_ = c.writes;
+    bytes_ = std::exchange(from, ZeroedBytes{});
+    reads_ = reads;
+    writes_ = writes;
+    altered_ = false;
+  }
+  // For the tests: the array's address (the one a kept loading holds, not a copy) and its bytes.
+  const std::uint8_t* storage() const { return bytes_.data(); }
+  std::vector<std::uint8_t> copy_words() const {
+    checked_word(0);
+    return bytes_.copy();
   }
 
  private:
@@ -156,6 +173,7 @@ class SramBank : public Chip {
   static constexpr std::uint32_t kWordMask = (1u << 24) - 1;
   ZeroedBytes bytes_;  // zero until the loading writes it (reset clears the bank, 3.3)
   std::uint64_t reads_ = 0, writes_ = 0;
+  bool altered_ = false;  // written other than through the pins (poke_value, flip_bit)
   std::uint32_t depth_;
   double access_time_ns_;
 };
