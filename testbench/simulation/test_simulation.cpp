@@ -191,6 +191,13 @@ TEST_CASE(
   // The VCD is written from inside the simulation's processes, where an exception becomes
   // SystemC's multi-line "(E549) uncaught exception" report. A file size limit makes the write
   // fail as a full disk does (EFBIG instead of ENOSPC), without a disk to fill.
+#if defined(__SANITIZE_ADDRESS__)
+  // The run's error is thrown right after its sc_start: AddressSanitizer, which does not see
+  // SystemC's coroutine stack switches, then reports a stack overflow it warns may be false
+  // (google/sanitizers issue 189). The plain build runs this test.
+  WARN("skipped under AddressSanitizer: an exception after sc_start confuses its stack bounds");
+  return;
+#endif
   TempDir t;
   const fs::path err = t.path / "e.txt";
   std::FILE* fo = std::fopen((t.path / "o.txt").c_str(), "w");

@@ -15,8 +15,11 @@ TEST_CASE("sweep from text: an invalid text leaves a finished sweep as it was, a
           "[simulation][sweep]") {
   testbench::TempDir t("div2a_sweep");
   const std::string dir = (t.path / "out").string();
-  const std::string good = R"({"volume": {"kind": "sphere", "clen": 32}, "machine": {"p": 2}, "view": {"pixels": 4},
-                               "sweep": {"view.pixels": [4, 5]}})";
+  // Without the loading's reuse the sweep's parent runs no simulation of its own: an exception
+  // thrown after a SystemC run in the same process confuses AddressSanitizer's stack bounds (its
+  // false positive of google/sanitizers issue 189), and the refusals below are exceptions.
+  const std::string good = R"({"volume": {"kind": "sphere", "clen": 32}, "machine": {"p": 2, "reuse_loading": false},
+                               "view": {"pixels": 4}, "sweep": {"view.pixels": [4, 5]}})";
   simulation::SweepOptions o;
   o.out = dir;
   o.jobs = 2;
