@@ -15,6 +15,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/process_group.hpp"
+
 extern char** environ;
 
 namespace div2a {
@@ -139,15 +141,10 @@ std::uint64_t convert_vcd_to_fst(const std::string& vcd_path, double timeout_s) 
   posix_spawn_file_actions_addopen(&io, 2, "/dev/null", O_WRONLY, 0);
   std::string a0 = "vcd2fst", a1 = vcd_path, a2 = fst;
   char* argv[] = {a0.data(), a1.data(), a2.data(), nullptr};
-  // In a process group of its own, so that a timeout kills what it started too.
-  posix_spawnattr_t attr;
-  posix_spawnattr_init(&attr);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
-  posix_spawnattr_setpgroup(&attr, 0);
+  const OwnProcessGroup group;  // a timeout kills what it started too
   pid_t pid = 0;
-  const int e = posix_spawnp(&pid, "vcd2fst", &io, &attr, argv, environ);
+  const int e = posix_spawnp(&pid, "vcd2fst", &io, group.get(), argv, environ);
   posix_spawn_file_actions_destroy(&io);
-  posix_spawnattr_destroy(&attr);
   if (e != 0)
     throw std::runtime_error(vcd_path +
                              ": cannot run vcd2fst for trace.format \"fst\" (GTKWave's converter; "

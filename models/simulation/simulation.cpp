@@ -395,7 +395,7 @@ void refuse_out_of_time(const Prepared& pr, const machine::FrameStats& s) {
   const machine::DspCostModel& d = pr.machine.dsp;
   const double limit_days = sc_core::sc_time::from_value(machine::RayTracingProcessor::kTimeLimit).to_seconds() / 86400;
   throw std::runtime_error((pr.scenario.file.empty() ? std::string("div2a") : pr.scenario.file) +
-                           ": dsp.cycle_ns: the frame's simulated time " + "passed " + printf_line("%.0f", limit_days) +
+                           ": dsp.cycle_ns: the frame's simulated time passed " + printf_line("%.0f", limit_days) +
                            " days, half of what SystemC's time can count, with a DSP cycle of " +
                            printf_line("%g", d.effective_cycle_ns()) + " ns (dsp.cycle_ns " + printf_line("%g", d.cycle_ns) +
                            " / dsp.speed_factor " + printf_line("%g", d.speed_factor) + ")" +
@@ -721,11 +721,11 @@ RunResult run_frame(const Prepared& pr, const RunOptions& o, StopPoller* poller)
   // that misses the cube).
   bool any = false;
   for (std::size_t i = 3; i < r.image.rgba.size() && !any; i += 4) any = r.image.rgba[i] > 0;
-  if (!s.complete) {  // what it shows is the part it ran: no warning about what it would show
-  } else if (s.rays_started == 0)
+  // A frame that did not complete shows the part it ran: no warning about what it would show.
+  if (s.complete && s.rays_started == 0)
     r.warnings.push_back(
         "the frame is all background: no ray meets the volume (view.azimuth_deg, view.elevation_deg, view.eye_distance)");
-  else if (!any)
+  else if (s.complete && !any)
     r.warnings.push_back(
         "the frame is fully transparent: no ray met a segment of opacity above 0 (the lookup table; a volume "
         "without a label map: volume.classify, docs/volumes.md)");

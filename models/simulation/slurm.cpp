@@ -18,6 +18,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "common/process_group.hpp"
 #include "common/text.hpp"
 #include "common/text_checks.hpp"
 #include "scenario/scenario.hpp"
@@ -91,16 +92,10 @@ int run_program(const std::vector<std::string>& argv, std::string& out, std::str
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
-  // In a process group of its own, so that a timeout kills what it started too (a wrapper
-  // script's children would otherwise be left running).
-  posix_spawnattr_t attr;
-  posix_spawnattr_init(&attr);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
-  posix_spawnattr_setpgroup(&attr, 0);
+  const OwnProcessGroup group;  // a timeout kills what it started too
   pid_t pid = 0;
-  const int rc = posix_spawnp(&pid, args[0], &fa, &attr, args.data(), environ);
+  const int rc = posix_spawnp(&pid, args[0], &fa, group.get(), args.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
-  posix_spawnattr_destroy(&attr);
   close(po[1]);
   close(pe[1]);
   if (rc != 0) {

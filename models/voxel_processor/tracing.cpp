@@ -262,23 +262,19 @@ void VoxelProcessor::close_tracing() {
   const std::unique_ptr<TraceState> state = std::move(trace_);  // off, even if the layout cannot be written
   TraceState& s = *state;
   // Called from the cycle loop, inside the simulation's processes, when the window ends: what
-  // fails (a full disk) is kept for finish_tracing to say, outside them, in one line.
+  // fails (a full disk under the VCD or its layout) is kept for finish_tracing to say, outside
+  // them, in one line.
   try {
     s.vcd->close();
-  } catch (const std::exception& e) {
-    tracing_failure_ = e.what();
-    return;
-  }
-  traced_bytes_ = s.vcd->bytes_written();
-  // GTKWave opens on the window's first issue (or its start) and a cycle before it, about 40
-  // cycles wide: at zoom z its window of the layout's size spans about 4.85 * 2^-z ps (measured
-  // with GTKWave 3.3.118).
-  const std::uint64_t start_ps = trace_ps(s.first);
-  const std::uint64_t from = s.first_issue_ps >= 0 ? static_cast<std::uint64_t>(s.first_issue_ps) : start_ps;
-  const double zoom = -std::log2(40.0 * static_cast<double>(trace_period_ps()) / 4.85);
-  s.layout.set_view(std::max(start_ps, from >= trace_period_ps() ? from - trace_period_ps() : 0), zoom);
-  if (s.first_issue_ps >= 0) s.layout.set_marker(static_cast<std::uint64_t>(s.first_issue_ps));
-  try {
+    traced_bytes_ = s.vcd->bytes_written();
+    // GTKWave opens on the window's first issue (or its start) and a cycle before it, about 40
+    // cycles wide: at zoom z its window of the layout's size spans about 4.85 * 2^-z ps (measured
+    // with GTKWave 3.3.118).
+    const std::uint64_t start_ps = trace_ps(s.first);
+    const std::uint64_t from = s.first_issue_ps >= 0 ? static_cast<std::uint64_t>(s.first_issue_ps) : start_ps;
+    const double zoom = -std::log2(40.0 * static_cast<double>(trace_period_ps()) / 4.85);
+    s.layout.set_view(std::max(start_ps, from >= trace_period_ps() ? from - trace_period_ps() : 0), zoom);
+    if (s.first_issue_ps >= 0) s.layout.set_marker(static_cast<std::uint64_t>(s.first_issue_ps));
     s.layout.write(gtkwave_layout_path(s.vcd_path), s.vcd_path);
   } catch (const std::exception& e) {
     tracing_failure_ = e.what();
