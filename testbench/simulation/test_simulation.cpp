@@ -38,6 +38,22 @@ scenario::Scenario scenario_b() {
                                  "view.perspective=false", "render.early_termination=false",
                                  "voxel_processor.result_fifo_depth=3", "bus.arbitration=\"round-robin\""});
 }
+
+// What run_command printed on stdout and stderr for small_test with `sets`, and its exit status
+// (the printed text passes through files in t).
+struct Printed {
+  int rc = 0;
+  std::string out, err;
+};
+Printed run_printed(const TempDir& t, const std::vector<std::string>& sets, const simulation::RunCommandOptions& o) {
+  const fs::path out = t.path / "o.txt", err = t.path / "e.txt";
+  std::FILE* fo = std::fopen(out.c_str(), "w");
+  std::FILE* fe = std::fopen(err.c_str(), "w");
+  const int rc = simulation::run_command(kSmall, sets, o, fo, fe);
+  std::fclose(fo);
+  std::fclose(fe);
+  return {rc, slurp(out), slurp(err)};
+}
 }  // namespace
 
 TEST_CASE("simulation: a run returns the frame, its statistics and the golden comparison", "[simulation]") {
@@ -138,17 +154,14 @@ TEST_CASE("simulation: scenarios from JSON text carry their name into the one-li
 
 TEST_CASE("simulation: run_command prints what div2a run prints and returns its exit status", "[simulation]") {
   TempDir t;
-  const fs::path out = t.path / "o.txt", err = t.path / "e.txt";
-  std::FILE* fo = std::fopen(out.c_str(), "w");
-  std::FILE* fe = std::fopen(err.c_str(), "w");
   simulation::RunCommandOptions o;
   o.out = (t.path / "run").string();
   // The refusal first (see "files are written into DIR only when the run completes").
-  CHECK(simulation::run_command(kSmall, {"machine.p=3"}, o, fo, fe) == 2);
-  CHECK(simulation::run_command(kSmall, {"view.pixels=12"}, o, fo, fe) == 0);
-  std::fclose(fo);
-  std::fclose(fe);
-  const std::string text = slurp(out), errors = slurp(err);
+  const Printed refused = run_printed(t, {"machine.p=3"}, o);
+  CHECK(refused.rc == 2);
+  const Printed ran = run_printed(t, {"view.pixels=12"}, o);
+  CHECK(ran.rc == 0);
+  const std::string text = refused.out + ran.out, errors = refused.err + ran.err;
   CHECK(text.rfind("DIV2A machine: 64^3 head, p 4, ilv 2 (sclen 8), 12x12 pixels", 0) == 0);
   CHECK(text.find("image: bit-identical to the golden renderer") != std::string::npos);
   CHECK(text.find("wrote " + o.out + "/: frame.exr, frame.png, stats.json") != std::string::npos);
@@ -161,22 +174,17 @@ TEST_CASE("simulation: a DSP too slow for SystemC's time range is refused in one
   // port access "in the model's past"). The DSP stops at half of the range, before its own time can
   // wrap, and the run names the keys.
   TempDir t;
-  const fs::path err = t.path / "e.txt";
-  std::FILE* fo = std::fopen((t.path / "o.txt").c_str(), "w");
-  std::FILE* fe = std::fopen(err.c_str(), "w");
   simulation::RunCommandOptions o;
   o.out = (t.path / "run").string();
   const std::vector<std::string> slow = {
       "dsp.cycle_ns=10000",           "dsp.speed_factor=0.01",        "dsp.cost_model=\"estimated\"", "dsp.shade_cycles=1000000",
       "dsp.ray_setup_cycles=1000000", "dsp.composite_cycles=1000000", "dsp.message_cycles=1000000",   "view.pixels=96"};
-  CHECK(simulation::run_command(kSmall, slow, o, fo, fe) == 2);
-  std::fclose(fo);
-  std::fclose(fe);
-  const std::string errors = slurp(err);
-  CHECK(errors == "div2a: " + kSmall +
-                      ": dsp.cycle_ns: the frame's simulated time passed 107 days, half of what SystemC's time can count, "
-                      "with a DSP cycle of 1e+06 ns (dsp.cycle_ns 10000 / dsp.speed_factor 0.01) and the dsp.*_cycles "
-                      "given: too slow a DSP to simulate (the paper's frame is 0.6 s)\n");
+  const Printed refused = run_printed(t, slow, o);
+  CHECK(refused.rc == 2);
+  CHECK(refused.err == "div2a: " + kSmall +
+                           ": dsp.cycle_ns: the frame's simulated time passed 107 days, half of what SystemC's time can count, "
+                           "with a DSP cycle of 1e+06 ns (dsp.cycle_ns 10000 / dsp.speed_factor 0.01) and the dsp.*_cycles "
+                           "given: too slow a DSP to simulate (the paper's frame is 0.6 s)\n");
   CHECK_FALSE(fs::exists(o.out));
   // The same DSP 1000 times faster: a frame of 15 hours, which runs (1000 times it, 619 days, would not fit).
   std::vector<std::string> faster = slow;
@@ -199,9 +207,6 @@ TEST_CASE(
   return;
 #endif
   TempDir t;
-  const fs::path err = t.path / "e.txt";
-  std::FILE* fo = std::fopen((t.path / "o.txt").c_str(), "w");
-  std::FILE* fe = std::fopen(err.c_str(), "w");
   simulation::RunCommandOptions o;
   o.out = (t.path / "run").string();
   rlimit saved{};
@@ -210,15 +215,12 @@ TEST_CASE(
   rlimit small = saved;
   small.rlim_cur = 64 * 1024;  // above every file but the waveform
   REQUIRE(setrlimit(RLIMIT_FSIZE, &small) == 0);
-  const int rc = simulation::run_command(
-      kSmall, {"view.pixels=12", "trace.vcd=true", "trace.processors=[0]", "trace.vcd_cycles=100000", "trace.format=\"vcd\""}, o,
-      fo, fe);
+  const Printed failed = run_printed(
+      t, {"view.pixels=12", "trace.vcd=true", "trace.processors=[0]", "trace.vcd_cycles=100000", "trace.format=\"vcd\""}, o);
   setrlimit(RLIMIT_FSIZE, &saved);
   std::signal(SIGXFSZ, old_handler);
-  std::fclose(fo);
-  std::fclose(fe);
-  const std::string errors = slurp(err);
-  CHECK(rc == 2);
+  const std::string& errors = failed.err;
+  CHECK(failed.rc == 2);
   CHECK(errors.find("vp0.vcd: write failed (File too large)\n") != std::string::npos);
   CHECK(std::count(errors.begin(), errors.end(), '\n') == 1);
   CHECK(errors.find("E549") == std::string::npos);
