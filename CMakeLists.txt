@@ -278,6 +278,7 @@ if(DIV2A_BUILD_TESTS)
     testbench/machine/test_machine.cpp
     testbench/machine/test_decoupling.cpp
     testbench/machine/test_machine_transactions.cpp
+    testbench/machine/test_targets.cpp
     testbench/machine/ring_link/test_ring_link.cpp
     testbench/machine/test_token_in_frame.cpp
     testbench/machine/central_bus/test_central_bus.cpp

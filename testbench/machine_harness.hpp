@@ -47,6 +47,7 @@ struct LinkReceiver : sc_core::sc_module {
       return tlm::TLM_ACCEPTED;
     }
     got.push_back(Arrival{decode(words_of(t)), sc_core::sc_time_stamp() + delay});
+    t.set_response_status(tlm::TLM_OK_RESPONSE);
     phase = tlm::END_RESP;
     return tlm::TLM_COMPLETED;
   }
@@ -57,6 +58,7 @@ struct LinkReceiver : sc_core::sc_module {
     waiting = nullptr;
     const sc_core::sc_time now = sc_core::sc_time_stamp();
     got.push_back(Arrival{decode(words_of(t)), waiting_arrival > now ? waiting_arrival : now});
+    t.set_response_status(tlm::TLM_OK_RESPONSE);
     tlm::tlm_phase phase = tlm::BEGIN_RESP;
     sc_core::sc_time d = sc_core::SC_ZERO_TIME;
     tSocket->nb_transport_bw(t, phase, d);
@@ -81,9 +83,10 @@ struct LinkSender : sc_core::sc_module {
     m.pixel = pixel;
     m.destination = destination;
     encode(m, w.data());
-    write_payload(t, 0, w.data(), kRayMessageBytes);
+    write_payload(t, static_cast<std::uint64_t>(destination), w.data(), kRayMessageBytes);
     sc_core::sc_time d = sc_core::SC_ZERO_TIME;
     iSocket->b_transport(t, d);
+    require_ok(t, "link sender", "a ray message");
     return sc_core::sc_time_stamp();
   }
 };
@@ -108,9 +111,10 @@ struct StubDsp : sc_core::sc_module {
   void run() {
     for (const RayMessage& m : to_send) {
       encode(m, w.data());
-      write_payload(t, 0, w.data(), kRayMessageBytes);
+      write_payload(t, static_cast<std::uint64_t>(m.destination), w.data(), kRayMessageBytes);
       sc_core::sc_time d = sc_core::SC_ZERO_TIME;
       iSocket->b_transport(t, d);
+      require_ok(t, "stand-in DSP", "a ray message");
     }
   }
 };

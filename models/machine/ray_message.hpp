@@ -13,6 +13,7 @@
 
 #include "common/formats.hpp"
 #include "machine/machine_params.hpp"
+#include "machine/payload_check.hpp"
 #include "rendering/ray_software.hpp"
 
 namespace div2a::machine {
@@ -108,8 +109,9 @@ inline void encode_final(const RayMessage& m, std::uint32_t* w) {
   w[4] = float_bits(m.state.a);
 }
 
-// A write of `bytes` bytes at `words` to `address` (the ring's messages go to address 0; the
-// bus decodes its addresses, central_bus.hpp).
+// A write of `bytes` bytes at `words` to `address`: a ray message's is its destination processor
+// (the ring's addresses are the processors' numbers, what the network routes by), a final value's
+// its pixel (the bus decodes its addresses, central_bus.hpp).
 inline void write_payload(tlm::tlm_generic_payload& t, std::uint64_t address, std::uint32_t* words, int bytes) {
   t.set_command(tlm::TLM_WRITE_COMMAND);
   t.set_address(address);
@@ -121,5 +123,24 @@ inline void write_payload(tlm::tlm_generic_payload& t, std::uint64_t address, st
   t.set_response_status(tlm::TLM_INCOMPLETE_RESPONSE);
 }
 inline std::uint32_t* words_of(tlm::tlm_generic_payload& t) { return reinterpret_cast<std::uint32_t*>(t.get_data_ptr()); }
+inline const std::uint32_t* words_of(const tlm::tlm_generic_payload& t) {
+  return reinterpret_cast<const std::uint32_t*>(t.get_data_ptr());
+}
+
+// What every ring target (a link direction, an I/O processor, a ray tracing processor) takes: a
+// whole ray message written to a processor of the ring, the address its flag word names.
+inline tlm::tlm_response_status check_ray_message(const tlm::tlm_generic_payload& t, int processors) {
+  const tlm::tlm_response_status s =
+      check(t, Accepts{tlm::TLM_WRITE_COMMAND, kRayMessageBytes, 0, static_cast<std::uint64_t>(processors)});
+  if (s != tlm::TLM_OK_RESPONSE) return s;
+  if (static_cast<std::uint64_t>(flag::destination(words_of(t))) != t.get_address()) return tlm::TLM_ADDRESS_ERROR_RESPONSE;
+  return s;
+}
+inline bool accept_ray_message(tlm::tlm_generic_payload& t, int processors) {
+  const tlm::tlm_response_status s = check_ray_message(t, processors);
+  if (s == tlm::TLM_OK_RESPONSE) return true;
+  t.set_response_status(s);
+  return false;
+}
 
 }  // namespace div2a::machine

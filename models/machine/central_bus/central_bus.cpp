@@ -1,5 +1,7 @@
 #include "machine/central_bus/central_bus.hpp"
 
+#include "machine/ray_message.hpp"
+
 #include <string>
 
 namespace div2a::machine {
@@ -29,6 +31,9 @@ void CentralBus::b_transport(int master, tlm::tlm_generic_payload& t, sc_core::s
     broadcast(t, delay);
     return;
   }
+  // The frame buffer unit's range takes final values only; one that is not is refused before it
+  // takes the bus (the frame buffer unit checks its pixel).
+  if (!accept(t, Accepts{tlm::TLM_WRITE_COMMAND, kFinalValueBytes, kFrameBufferBase, kBroadcastBase})) return;
   ++requests_;
   if (delay != sc_core::SC_ZERO_TIME) {  // the initiator's own time first: it competes from then
     sc_core::wait(delay);

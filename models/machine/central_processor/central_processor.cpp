@@ -12,17 +12,21 @@ FrameBufferUnit::FrameBufferUnit(sc_core::sc_module_name name, int width, int he
   tSocket.register_b_transport(this, &FrameBufferUnit::b_transport);
 }
 
+// A final value is written to its pixel's address (one address a pixel); its first word, the
+// pixel address the ray carried (paper 2.2), must name the same pixel.
 void FrameBufferUnit::b_transport(tlm::tlm_generic_payload& t, sc_core::sc_time& delay) {
+  if (!accept(t, Accepts{tlm::TLM_WRITE_COMMAND, kFinalValueBytes, kFrameBufferBase, kFrameBufferBase + written_.size()})) return;
   const std::uint32_t* w = words_of(t);
-  if (t.get_command() != tlm::TLM_WRITE_COMMAND || t.get_data_length() != kFinalValueBytes || w[0] >= written_.size()) {
-    t.set_response_status(tlm::TLM_GENERIC_ERROR_RESPONSE);
+  const std::uint32_t pixel = static_cast<std::uint32_t>(t.get_address() - kFrameBufferBase);
+  if (w[0] != pixel) {
+    t.set_response_status(tlm::TLM_ADDRESS_ERROR_RESPONSE);
     return;
   }
   const sc_core::sc_time when = sc_core::sc_time_stamp() + delay;
   if (when > last_write_) last_write_ = when;
-  if (written_[w[0]]++) ++written_twice_;
-  float* px = frame_.pixel(static_cast<int>(w[0] % static_cast<std::uint32_t>(frame_.width)),
-                           static_cast<int>(w[0] / static_cast<std::uint32_t>(frame_.width)));
+  if (written_[pixel]++) ++written_twice_;
+  float* px = frame_.pixel(static_cast<int>(pixel % static_cast<std::uint32_t>(frame_.width)),
+                           static_cast<int>(pixel / static_cast<std::uint32_t>(frame_.width)));
   for (int c = 0; c < 4; ++c) px[c] = bits_float(w[1 + c]);
   ++finals_;
   t.set_response_status(tlm::TLM_OK_RESPONSE);

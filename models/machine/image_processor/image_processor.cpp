@@ -1,5 +1,7 @@
 #include "machine/image_processor/image_processor.hpp"
 
+#include "machine/central_bus/central_bus.hpp"
+
 #include "machine/central_processor/central_processor.hpp"
 
 namespace div2a::machine {
@@ -36,11 +38,18 @@ ImageProcessor::ImageProcessor(sc_core::sc_module_name name, int index, const Ma
 // stages 2-4, tested equal to running every store through the pipeline).
 void ImageProcessor::load(tlm::tlm_generic_payload& t, sc_core::sc_time&) {
   const VolumeBurst* b = t.get_extension<VolumeBurst>();
-  if (!b || b->clen < 1 || b->row != bursts_ || t.get_data_length() != 4u * static_cast<unsigned>(b->clen)) {
+  if (!b || b->clen < 1) {  // not a burst of the volume
     t.set_response_status(tlm::TLM_GENERIC_ERROR_RESPONSE);
     return;
   }
+  // The rows come in order, each a word a voxel at its place in the broadcast's range.
   const int clen = b->clen;
+  const std::uint64_t address = kBroadcastBase + 4 * b->row * static_cast<std::uint64_t>(clen);
+  if (!accept(t, Accepts{tlm::TLM_WRITE_COMMAND, 4u * static_cast<unsigned>(clen), address, address + 1})) return;
+  if (b->row != bursts_) {
+    t.set_response_status(tlm::TLM_ADDRESS_ERROR_RESPONSE);
+    return;
+  }
   const std::uint32_t* words = reinterpret_cast<const std::uint32_t*>(t.get_data_ptr());
   load_cycles_ += voxel_processor.store_row(static_cast<int>(b->row % static_cast<std::uint64_t>(clen)),
                                             static_cast<int>(b->row / static_cast<std::uint64_t>(clen)), words, clen);

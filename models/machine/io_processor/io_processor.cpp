@@ -63,9 +63,16 @@ int IOProcessor::route(int destination) const {
 // The ray tracing processor's message: onto the port of its way round (the call returns when the
 // port's FIFOs have taken it; the ray tracing processor waits meanwhile).
 void IOProcessor::from_dsp(tlm::tlm_generic_payload& t, sc_core::sc_time& delay) {
+  tlm::tlm_response_status refused = check_ray_message(t, p_);
+  if (refused == tlm::TLM_OK_RESPONSE && t.get_address() == static_cast<std::uint64_t>(index_))
+    refused = tlm::TLM_ADDRESS_ERROR_RESPONSE;  // the DSP keeps a message for its own subcubes
+  if (refused != tlm::TLM_OK_RESPONSE) {
+    t.set_response_status(refused);
+    return;
+  }
   ++stats_.from_dsp;
-  if (!engine_) {
-    dsp_forwarding_ = route(flag::destination(words_of(t)));
+  if (!engine_) {  // the DSP's payload goes on as it is, to the port of its way round
+    dsp_forwarding_ = route(static_cast<int>(t.get_address()));
     out_socket(dsp_forwarding_)->b_transport(t, delay);
     dsp_forwarding_ = -1;
     return;
@@ -97,13 +104,15 @@ void IOProcessor::run_dsp() {
     while (q.used == 0) sc_core::wait(q.arrived);
     work(route_time_ + word_time_ * kRayMessageWords, kRayMessageWords, true);
     const Slot& s = q.ring[q.head];
-    const int dir = route(flag::destination(s.words.data()));
+    const int to = flag::destination(s.words.data());  // the address it was written to (checked equal)
+    const int dir = route(to);
     q.out_words = s.words;
-    write_payload(q.out, 0, q.out_words.data(), kRayMessageBytes);
+    write_payload(q.out, static_cast<std::uint64_t>(to), q.out_words.data(), kRayMessageBytes);
     sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
     q.forwarding = dir;
     if (dsp_blocked_) dsp_forwarding_ = dir;
     out_socket(dir)->b_transport(q.out, delay);
+    require_ok(q.out, "div2a/io_processor", "a ray message from the DSP, onto the ring,");
     q.forwarding = -1;
     dsp_forwarding_ = -1;
     pop_head(q);
@@ -156,6 +165,7 @@ bool IOProcessor::take(int d, const std::uint32_t* words, const sc_core::sc_time
 
 tlm::tlm_sync_enum IOProcessor::arrive(int d, tlm::tlm_generic_payload& t, tlm::tlm_phase& phase, sc_core::sc_time& delay) {
   if (phase != tlm::BEGIN_REQ) return tlm::TLM_ACCEPTED;
+  if (!accept_ray_message(t, p_)) return tlm::TLM_COMPLETED;  // refused at once: the link reports it
   ++stats_.received[static_cast<std::size_t>(d)];
   if (engine_) {  // taken when it has arrived: the payload event queue calls arrived() then
     t.set_response_status(tlm::TLM_OK_RESPONSE);
@@ -258,16 +268,19 @@ void IOProcessor::run(int d) {
       if (!check_hops(s.words.data(), true)) return;
       ++stats_.delivered;
       in.out_words = s.words;
-      write_payload(deliver_, 0, in.out_words.data(), kRayMessageBytes);
+      write_payload(deliver_, static_cast<std::uint64_t>(index_), in.out_words.data(), kRayMessageBytes);
       sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
       iSocketDsp->b_transport(deliver_, delay);
+      require_ok(deliver_, "div2a/io_processor", "a ray message delivered to the DSP");
     } else {  // further the same way, once the next port's FIFOs take it
       ++stats_.forwarded;
-      in.forwarding = route(flag::destination(s.words.data()));
+      const int to = flag::destination(s.words.data());  // the address it came with (checked equal)
+      in.forwarding = route(to);
       in.out_words = s.words;
-      write_payload(in.out, 0, in.out_words.data(), kRayMessageBytes);
+      write_payload(in.out, static_cast<std::uint64_t>(to), in.out_words.data(), kRayMessageBytes);
       sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
       out_socket(in.forwarding)->b_transport(in.out, delay);
+      require_ok(in.out, "div2a/io_processor", "a ray message forwarded");
       in.forwarding = -1;
     }
     release(d);

@@ -1,5 +1,6 @@
 #include "machine/ray_tracing_processor/ray_tracing_processor.hpp"
 
+#include "machine/central_bus/central_bus.hpp"
 #include "machine/ring.hpp"
 #include "voxel_processor/processor_interface/register_map.hpp"
 
@@ -285,10 +286,11 @@ void RayTracingProcessor::send(const RayMessage& m) {
   sync();                                             // messages leave at the DSP's own time
   ++stats_.messages_sent;
   encode(m, out_words_.data());
-  write_payload(ring_payload_, 0, out_words_.data(), kRayMessageBytes);
+  write_payload(ring_payload_, static_cast<std::uint64_t>(m.destination), out_words_.data(), kRayMessageBytes);
   wait_for(Waiting::Ring);
   sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
   iSocketRing->b_transport(ring_payload_, delay);
+  require_ok(ring_payload_, "div2a/ray_tracing_processor", "a ray message to the ring");
   waiting_ = Waiting::Nothing;
 }
 
@@ -297,16 +299,24 @@ void RayTracingProcessor::send(const RayMessage& m) {
 void RayTracingProcessor::final_value(const RayMessage& m) {
   sync();
   encode_final(m, final_words_.data());
-  write_payload(bus_payload_, 0, final_words_.data(), kFinalValueBytes);
+  write_payload(bus_payload_, kFrameBufferBase + m.pixel, final_words_.data(), kFinalValueBytes);
   wait_for(Waiting::Bus);
   sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
   iSocketBus->b_transport(bus_payload_, delay);
+  require_ok(bus_payload_, "div2a/ray_tracing_processor", "a final value to the frame buffer unit");
   waiting_ = Waiting::Nothing;
   ++stats_.finals;
 }
 
 // A ray message for this processor, from its I/O processor into the DSP's memory.
 void RayTracingProcessor::from_ring(tlm::tlm_generic_payload& t, sc_core::sc_time&) {
+  tlm::tlm_response_status refused = check_ray_message(t, geometry_.p);
+  if (refused == tlm::TLM_OK_RESPONSE && t.get_address() != static_cast<std::uint64_t>(index_))
+    refused = tlm::TLM_ADDRESS_ERROR_RESPONSE;  // a message for another processor
+  if (refused != tlm::TLM_OK_RESPONSE) {
+    t.set_response_status(refused);
+    return;
+  }
   RayMessage m = decode(words_of(t));
   m.hops = 1;  // from the ring: the DSP unpacks it (a hand-over within the processor is 0)
   inbox_.push_back(m);

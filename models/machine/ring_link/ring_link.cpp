@@ -3,7 +3,7 @@
 namespace div2a::machine {
 
 LinkDirection::LinkDirection(sc_core::sc_module_name name, const LinkParams& params, CommPort& port, int direction, int from,
-                             int to)
+                             int to, int processors)
     : sc_core::sc_module(name),
       tSocket("tSocket"),
       iSocket("iSocket"),
@@ -12,6 +12,7 @@ LinkDirection::LinkDirection(sc_core::sc_module_name name, const LinkParams& par
       direction_(direction),
       from_(from),
       to_(to),
+      processors_(processors),
       crossing_(kRayMessageBytes / params.bytes_per_second, sc_core::SC_SEC),
       token_(params.token_transfer_ns, sc_core::SC_NS),
       latency_(params.latency_ns, sc_core::SC_NS) {
@@ -20,6 +21,13 @@ LinkDirection::LinkDirection(sc_core::sc_module_name name, const LinkParams& par
 }
 
 void LinkDirection::b_transport(tlm::tlm_generic_payload& t, sc_core::sc_time& delay) {
+  tlm::tlm_response_status refused = check_ray_message(t, processors_);
+  if (refused == tlm::TLM_OK_RESPONSE && t.get_address() == static_cast<std::uint64_t>(from_))
+    refused = tlm::TLM_ADDRESS_ERROR_RESPONSE;  // a processor never sends a message to itself
+  if (refused != tlm::TLM_OK_RESPONSE) {        // taken nowhere, counted nowhere: the sender reports it
+    t.set_response_status(refused);
+    return;
+  }
   if (stats_.holding) {                    // the FIFOs still hold the last message: the sender waits for them
     if (delay != sc_core::SC_ZERO_TIME) {  // first catch up with the sender's own time
       sc_core::wait(delay);
@@ -61,20 +69,22 @@ void LinkDirection::b_transport(tlm::tlm_generic_payload& t, sc_core::sc_time& d
     return;
   }
   std::copy(in, in + kRayMessageWords, fifo_.begin());
+  fifo_address_ = t.get_address();
   copy_pending_ = faults_.duplicate == stats_.messages;
   stats_.holding = true;
   offer();
 }
 
 void LinkDirection::offer() {
-  write_payload(out_, 0, fifo_.data(), kRayMessageBytes);
+  write_payload(out_, fifo_address_, fifo_.data(), kRayMessageBytes);
   tlm::tlm_phase phase = tlm::BEGIN_REQ;
   const sc_core::sc_time now = sc_core::sc_time_stamp();
   sc_core::sc_time delay = arrival_ > now ? arrival_ - now : sc_core::SC_ZERO_TIME;
   const tlm::tlm_sync_enum r = iSocket->nb_transport_fw(out_, phase, delay);
-  if (r == tlm::TLM_COMPLETED)
+  if (r == tlm::TLM_COMPLETED) {
+    require_ok(out_, "div2a/ring_link", "a ray message offered to the receiving I/O processor");
     accepted();
-  else if (r == tlm::TLM_UPDATED && phase == tlm::END_REQ)
+  } else if (r == tlm::TLM_UPDATED && phase == tlm::END_REQ)
     ;  // taken when it arrives (an I/O processor with an engine): its BEGIN_RESP frees the FIFOs
   else
     ++stats_.parked;  // TLM_ACCEPTED: END_REQ withheld until the receiver has room
@@ -93,6 +103,7 @@ void LinkDirection::accepted() {
 
 tlm::tlm_sync_enum LinkDirection::nb_transport_bw(tlm::tlm_generic_payload&, tlm::tlm_phase& phase, sc_core::sc_time&) {
   if (phase == tlm::BEGIN_RESP) {  // the receiver took the message out of the FIFOs
+    require_ok(out_, "div2a/ring_link", "a ray message offered to the receiving I/O processor");
     phase = tlm::END_RESP;
     accepted();
     return tlm::TLM_COMPLETED;
@@ -114,8 +125,9 @@ void LinkDirection::finish_at(const sc_core::sc_time& end) {
 RingLink::RingLink(sc_core::sc_module_name name, const LinkParams& params, int index, int processors)
     : sc_core::sc_module(name),
       buffer_messages_(params.buffer_messages),
-      up("up", params, ports_[0], 0, index, (index + 1) % processors),
-      down("down", params, params.ports_per_neighbour == 1 ? ports_[0] : ports_[1], 1, (index + 1) % processors, index) {
+      up("up", params, ports_[0], 0, index, (index + 1) % processors, processors),
+      down("down", params, params.ports_per_neighbour == 1 ? ports_[0] : ports_[1], 1, (index + 1) % processors, index,
+           processors) {
   ports_[1].token = 1;  // two ports: each is only ever used one way, its sender holds the token
 }
 

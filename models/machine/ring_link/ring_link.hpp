@@ -62,7 +62,9 @@ class LinkDirection : public sc_core::sc_module {
   tlm_utils::simple_target_socket<LinkDirection> tSocket;     // from the sending I/O processor
   tlm_utils::simple_initiator_socket<LinkDirection> iSocket;  // to the receiving I/O processor
 
-  LinkDirection(sc_core::sc_module_name name, const LinkParams& params, CommPort& port, int direction, int from, int to);
+  // `processors`: the ring's, whose numbers are the addresses a ray message may be written to.
+  LinkDirection(sc_core::sc_module_name name, const LinkParams& params, CommPort& port, int direction, int from, int to,
+                int processors);
   const LinkDirectionStats& stats() const { return stats_; }
   // The next frame of a sequence (sequence.frames): the counters from zero, the port's state kept.
   void reset_statistics() {
@@ -90,12 +92,13 @@ class LinkDirection : public sc_core::sc_module {
 
   LinkParams params_;
   CommPort& port_;
-  int direction_, from_, to_;
+  int direction_, from_, to_, processors_;
   sc_core::sc_time crossing_, token_, latency_;
   LinkDirectionStats stats_;
   LinkFaults faults_;
   bool stuck_now_ = false, copy_pending_ = false;
-  RayWords fifo_{};  // the port FIFOs' message
+  RayWords fifo_{};                 // the port FIFOs' message
+  std::uint64_t fifo_address_ = 0;  // and the address it was written to (its destination)
   sc_core::sc_time arrival_ = sc_core::SC_ZERO_TIME;
   tlm::tlm_generic_payload out_;
   sc_core::sc_event fifo_free_;

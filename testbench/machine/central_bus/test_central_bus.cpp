@@ -37,7 +37,7 @@ struct BusBench {
       for (const auto& [at, pixel] : plans[k]) {
         if (at > sc_core::sc_time_stamp()) sc_core::wait(at - sc_core::sc_time_stamp());
         w[0] = pixel;
-        machine::write_payload(t, machine::kFrameBufferBase, w.data(), machine::kFinalValueBytes);
+        machine::write_payload(t, machine::kFrameBufferBase + w[0], w.data(), machine::kFinalValueBytes);
         requested[pixel] = sc_core::sc_time_stamp();
         sc_time d = sc_core::SC_ZERO_TIME;
         iSocket->b_transport(t, d);

@@ -27,7 +27,7 @@ struct OneLink {
   machine::LinkDirection up, down;
   mtest::LinkReceiver rx_up, rx_down;
   OneLink(const machine::LinkParams& lp, machine::CommPort* shared)
-      : up("up", lp, port, 0, 0, 1), down("down", lp, shared ? port : other_, 1, 1, 0), rx_up("rx_up"), rx_down("rx_down") {
+      : up("up", lp, port, 0, 0, 1, 2), down("down", lp, shared ? port : other_, 1, 1, 0, 2), rx_up("rx_up"), rx_down("rx_down") {
     other_.token = 1;
     up.iSocket.bind(rx_up.tSocket);
     down.iSocket.bind(rx_down.tSocket);
@@ -50,7 +50,7 @@ TEST_CASE("a ring link direction: 48 bytes at 20 Mbyte/s, the latency, one messa
   });
   mtest::LinkSender b("b", [&](mtest::LinkSender& s) {
     sc_core::wait(1, SC_US);
-    s.send(3);
+    s.send(3, 0);
   });
   a.iSocket.bind(l.up.tSocket);
   b.iSocket.bind(l.down.tSocket);
@@ -86,9 +86,9 @@ TEST_CASE("one port per neighbour: both directions share it and the token change
   mtest::LinkSender b("b", [&](mtest::LinkSender& s) {
     sc_core::wait(1, SC_US);
     sc_core::wait(sc_core::SC_ZERO_TIME);  // after a's two
-    s.send(3);
+    s.send(3, 0);
     sc_core::wait(20, SC_US);
-    s.send(4);  // the port is free, and the token is at this end now
+    s.send(4, 0);  // the port is free, and the token is at this end now
   });
   a.iSocket.bind(l.up.tSocket);
   b.iSocket.bind(l.down.tSocket);

@@ -48,7 +48,7 @@ struct Around : sc_core::sc_module {
     for (std::size_t k = 0; k < writes.size(); ++k) {
       sc_core::wait(writes[k] - sc_core::sc_time_stamp());
       w[0] = static_cast<std::uint32_t>(k);
-      machine::write_payload(t, machine::kFrameBufferBase, w.data(), machine::kFinalValueBytes);
+      machine::write_payload(t, machine::kFrameBufferBase + w[0], w.data(), machine::kFinalValueBytes);
       sc_time d = sc_core::SC_ZERO_TIME;
       iBus->b_transport(t, d);
     }
