@@ -132,6 +132,7 @@ add_library(div2a_machine
   models/machine/central_processor/central_processor.cpp
   models/machine/image_processor/image_processor.cpp
   models/machine/watchdog/watchdog.cpp
+  models/machine/protocol_checker/protocol_checker.cpp
   models/machine/div2a_machine.cpp
   models/machine/machine_keys.cpp)
 target_link_libraries(div2a_machine PUBLIC div2a_voxel_processor div2a_rendering)
@@ -279,6 +280,7 @@ if(DIV2A_BUILD_TESTS)
     testbench/machine/test_decoupling.cpp
     testbench/machine/test_machine_transactions.cpp
     testbench/machine/test_targets.cpp
+    testbench/machine/protocol_checker/test_protocol_checker.cpp
     testbench/machine/ring_link/test_ring_link.cpp
     testbench/machine/test_token_in_frame.cpp
     testbench/machine/central_bus/test_central_bus.cpp

@@ -34,6 +34,7 @@ Div2aMachine::Div2aMachine(sc_core::sc_module_name name, const MachineParams& pa
       bus_("central_bus", params.bus, make_geometry(params.vp.memory).p),
       central_processor_("central_processor", params.render.view.width, params.render.view.height) {
   const int p = geometry_.p;
+  netlist_.check_protocol = params_.checks.protocol;
   for (int i = 0; i < p; ++i)
     ips_.push_back(std::make_unique<ImageProcessor>(("image_processor" + std::to_string(i)).c_str(), i, params_, geometry_,
                                                     frame_start_, checks_, netlist_));

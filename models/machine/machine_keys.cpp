@@ -275,6 +275,10 @@ void declare_checks(std::vector<MachineKey>& k) {
   k.push_back(boolean<M>(
       "checks.memory", [](auto& m) -> auto& { return m.checks.memory; },
       "check every bank word against the golden addressing after the frame"));
+  k.push_back(boolean<M>(
+      "checks.protocol", [](auto& m) -> auto& { return m.checks.protocol; },
+      "put a base-protocol checker on every socket binding: IEEE 1666-2011's rules for the generic payload and the "
+      "base protocol, a broken one stops the frame with the rule (docs/machine.md); for debugging, it costs wall time"));
 }
 
 void declare_faults(std::vector<MachineKey>& k) {

@@ -207,6 +207,7 @@ struct CheckParams {
   bool lockstep = true;        // the three controller copies compared every cycle
   double watchdog_us = 10000;  // no progress for this long (simulated) while rays are out: stop and diagnose (0: off)
   bool memory = false;         // check every bank word against the golden addressing after the frame
+  bool protocol = false;       // every socket binding through a base-protocol checker (protocol_checker/)
 };
 
 struct MachineParams {

@@ -24,6 +24,7 @@ void check_frame(const Volume& vol, const FrameCase& c) {
   mp.render.previewing = c.previewing;
   mp.render.early_termination = c.early;
   mp.render.lut = render::default_lut();
+  mp.checks.protocol = true;  // every binding through a base-protocol checker: a broken rule fails the frame
   golden::RenderStats gs;
   const Image want = golden::render(vol, mp.render, &gs);
   vptest::fresh_simcontext();

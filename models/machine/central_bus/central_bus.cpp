@@ -71,6 +71,7 @@ void CentralBus::broadcast(tlm::tlm_generic_payload& t, sc_core::sc_time& delay)
   ++bursts_;
   for (auto& s : iSocketLoad) {
     sc_core::sc_time d = delay;
+    t.set_response_status(tlm::TLM_INCOMPLETE_RESPONSE);  // each image processor's answer its own
     (*s)->b_transport(t, d);
     if (t.get_response_status() != tlm::TLM_OK_RESPONSE) return;
   }

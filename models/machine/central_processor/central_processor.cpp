@@ -44,6 +44,13 @@ sc_core::sc_time CentralProcessor::broadcast(const Volume& volume, const std::fu
   burst.clen = clen;
   burst.rows = static_cast<std::uint64_t>(clen) * static_cast<std::uint64_t>(clen);
   t.set_extension(&burst);
+  // The extension is this frame's, not the payload's to free: taken off however the broadcast
+  // ends (a refused burst or a check's report unwinds through here).
+  struct Detach {
+    tlm::tlm_generic_payload& t;
+    VolumeBurst& b;
+    ~Detach() { t.clear_extension(&b); }
+  } detach{t, burst};
   sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
   for (std::uint64_t r = 0; r < burst.rows; ++r) {
     if (stop && r % 256 == 0 && stop()) {  // about 10 ms of a paper-sized loading between asks
@@ -57,13 +64,8 @@ sc_core::sc_time CentralProcessor::broadcast(const Volume& volume, const std::fu
     burst.row = r;
     write_payload(t, kBroadcastBase + 4 * first, row.data(), 4 * clen);
     iSocketBus->b_transport(t, delay);
-    if (t.get_response_status() != tlm::TLM_OK_RESPONSE) {
-      t.clear_extension(&burst);
-      SC_REPORT_ERROR("div2a/central_processor", "a volume burst was refused");
-      return delay;
-    }
+    require_ok(t, "div2a/central_processor", "a burst of the volume's broadcast");
   }
-  t.clear_extension(&burst);
   return delay;
 }
 

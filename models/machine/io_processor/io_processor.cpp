@@ -169,6 +169,7 @@ tlm::tlm_sync_enum IOProcessor::arrive(int d, tlm::tlm_generic_payload& t, tlm::
   ++stats_.received[static_cast<std::size_t>(d)];
   if (engine_) {  // taken when it has arrived: the payload event queue calls arrived() then
     t.set_response_status(tlm::TLM_OK_RESPONSE);
+    t.acquire();  // kept until its BEGIN_RESP (IEEE 1666-2011 clause 14: a target that keeps a transaction holds it)
     (d == 0 ? peq_up_ : peq_down_).notify(t, phase, delay);
     phase = tlm::END_REQ;  // the words are across at the arrival; BEGIN_RESP frees the FIFOs
     return tlm::TLM_UPDATED;
@@ -180,6 +181,7 @@ tlm::tlm_sync_enum IOProcessor::arrive(int d, tlm::tlm_generic_payload& t, tlm::
     take(d, words_of(t), arrival);
     if (places_ == 0) {  // no place in memory: worked on in the port FIFOs, which it holds till then
       in.held = &t;
+      t.acquire();  // until its BEGIN_RESP
       return tlm::TLM_ACCEPTED;
     }
     phase = tlm::END_RESP;
@@ -187,6 +189,7 @@ tlm::tlm_sync_enum IOProcessor::arrive(int d, tlm::tlm_generic_payload& t, tlm::
   }
   in.parked = &t;  // no place: it waits in the port FIFOs, END_REQ withheld
   in.parked_arrival = arrival;
+  t.acquire();  // until its BEGIN_RESP
   return tlm::TLM_ACCEPTED;
 }
 
@@ -221,6 +224,7 @@ void IOProcessor::receive(int d) {
     tlm::tlm_phase phase = tlm::BEGIN_RESP;
     sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
     (d == 0 ? tSocketUp : tSocketDown)->nb_transport_bw(t, phase, delay);
+    t.release();
   }
 }
 
@@ -232,6 +236,7 @@ void IOProcessor::release(int d) {
     tlm::tlm_phase phase = tlm::BEGIN_RESP;
     sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
     (d == 0 ? tSocketUp : tSocketDown)->nb_transport_bw(t, phase, delay);
+    t.release();
   };
   if (in.held) {
     tlm::tlm_generic_payload& t = *in.held;

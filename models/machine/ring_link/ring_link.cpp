@@ -18,6 +18,7 @@ LinkDirection::LinkDirection(sc_core::sc_module_name name, const LinkParams& par
       latency_(params.latency_ns, sc_core::SC_NS) {
   tSocket.register_b_transport(this, &LinkDirection::b_transport);
   iSocket.register_nb_transport_bw(this, &LinkDirection::nb_transport_bw);
+  for (tlm::tlm_generic_payload& t : out_) t.set_mm(&mm_);
 }
 
 void LinkDirection::b_transport(tlm::tlm_generic_payload& t, sc_core::sc_time& delay) {
@@ -76,13 +77,17 @@ void LinkDirection::b_transport(tlm::tlm_generic_payload& t, sc_core::sc_time& d
 }
 
 void LinkDirection::offer() {
-  write_payload(out_, fifo_address_, fifo_.data(), kRayMessageBytes);
+  tlm::tlm_generic_payload& out = out_[next_out_];
+  next_out_ ^= 1;
+  write_payload(out, fifo_address_, fifo_.data(), kRayMessageBytes);
+  out.acquire();  // released when its transaction ends
   tlm::tlm_phase phase = tlm::BEGIN_REQ;
   const sc_core::sc_time now = sc_core::sc_time_stamp();
   sc_core::sc_time delay = arrival_ > now ? arrival_ - now : sc_core::SC_ZERO_TIME;
-  const tlm::tlm_sync_enum r = iSocket->nb_transport_fw(out_, phase, delay);
+  const tlm::tlm_sync_enum r = iSocket->nb_transport_fw(out, phase, delay);
   if (r == tlm::TLM_COMPLETED) {
-    require_ok(out_, "div2a/ring_link", "a ray message offered to the receiving I/O processor");
+    require_ok(out, "div2a/ring_link", "a ray message offered to the receiving I/O processor");
+    out.release();
     accepted();
   } else if (r == tlm::TLM_UPDATED && phase == tlm::END_REQ)
     ;  // taken when it arrives (an I/O processor with an engine): its BEGIN_RESP frees the FIFOs
@@ -101,10 +106,11 @@ void LinkDirection::accepted() {
   fifo_free_.notify(sc_core::SC_ZERO_TIME);
 }
 
-tlm::tlm_sync_enum LinkDirection::nb_transport_bw(tlm::tlm_generic_payload&, tlm::tlm_phase& phase, sc_core::sc_time&) {
+tlm::tlm_sync_enum LinkDirection::nb_transport_bw(tlm::tlm_generic_payload& t, tlm::tlm_phase& phase, sc_core::sc_time&) {
   if (phase == tlm::BEGIN_RESP) {  // the receiver took the message out of the FIFOs
-    require_ok(out_, "div2a/ring_link", "a ray message offered to the receiving I/O processor");
+    require_ok(t, "div2a/ring_link", "a ray message offered to the receiving I/O processor");
     phase = tlm::END_RESP;
+    t.release();
     accepted();
     return tlm::TLM_COMPLETED;
   }

@@ -100,7 +100,14 @@ class LinkDirection : public sc_core::sc_module {
   RayWords fifo_{};                 // the port FIFOs' message
   std::uint64_t fifo_address_ = 0;  // and the address it was written to (its destination)
   sc_core::sc_time arrival_ = sc_core::SC_ZERO_TIME;
-  tlm::tlm_generic_payload out_;
+  // The link's own payloads, with a memory manager as the base protocol's nb_transport asks (IEEE
+  // 1666-2011 clause 14; nothing to free: a payload is reused once its transaction has ended). Two,
+  // taken in turn: a duplicated message (a fault) is offered while the first one's BEGIN_RESP returns.
+  struct OwnPayloads : tlm::tlm_mm_interface {
+    void free(tlm::tlm_generic_payload*) override {}
+  } mm_;
+  std::array<tlm::tlm_generic_payload, 2> out_;
+  std::size_t next_out_ = 0;
   sc_core::sc_event fifo_free_;
   TraceRecorder* events_ = nullptr;
 };
