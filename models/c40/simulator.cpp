@@ -99,6 +99,14 @@ MemoryRegion* Simulator::region_of(std::uint32_t address) {
   return nullptr;
 }
 
+void Simulator::data_access(std::uint32_t address) {
+  MemoryRegion* r = region_of(address);
+  if (!r) return;  // word() refuses it
+  data_wait_ += r->wait_states;
+  ++counts_[static_cast<std::size_t>(r - regions_.data())].data_accesses;
+  ++stats_->data_accesses;
+}
+
 std::uint32_t& Simulator::word(std::uint32_t address) {
   MemoryRegion* r = region_of(address);
   if (!r) {
@@ -290,8 +298,7 @@ float Simulator::read_float(const Operand& o, std::uint32_t address) {
       return o.fvalue;
     case Operand::Direct:
     case Operand::Indirect: {
-      MemoryRegion* r = region_of(address);
-      if (r) data_wait_ += r->wait_states;
+      data_access(address);
       std::uint32_t v = 0;
       if (pop_input(address, v)) return from_c4x_single(v);
       return from_c4x_single(word(address));
@@ -309,8 +316,7 @@ std::int32_t Simulator::read_int(const Operand& o, std::uint32_t address) {
       return o.value;
     case Operand::Direct:
     case Operand::Indirect: {
-      MemoryRegion* r = region_of(address);
-      if (r) data_wait_ += r->wait_states;
+      data_access(address);
       std::uint32_t v = 0;
       if (pop_input(address, v)) return static_cast<std::int32_t>(v);
       return static_cast<std::int32_t>(word(address));
@@ -322,6 +328,8 @@ std::int32_t Simulator::read_int(const Operand& o, std::uint32_t address) {
 
 RunStats Simulator::run(std::uint32_t entry, std::uint64_t max_instructions) {
   RunStats stats;
+  stats_ = &stats;
+  counts_.assign(regions_.size(), RegionCounts{});
   executions_.clear();
   std::uint32_t pc = entry;
   int call_depth = 0;
@@ -357,6 +365,8 @@ RunStats Simulator::run(std::uint32_t entry, std::uint64_t max_instructions) {
       if (MemoryRegion* r = region_of(pc)) {
         cost += r->wait_states;
         stats.wait_state_cycles += static_cast<std::uint64_t>(r->wait_states);
+        ++counts_[static_cast<std::size_t>(r - regions_.data())].fetches;
+        ++stats.fetches;
       }
     }
     // Register conflicts: a group used for addressing in this instruction's decode phase must
@@ -382,7 +392,7 @@ RunStats Simulator::run(std::uint32_t entry, std::uint64_t max_instructions) {
     cost += stall;
 
     std::uint32_t next_pc = pc + 1;
-    data_wait_ = 0;
+    data_wait_ = 0;  // CALL's and RETS's stack accesses below add to it too
     bool stop = false;
     int control_extra = 0;  // cycles beyond one (standard branches, calls, returns, repeats)
     const Unit& u0 = in.unit[0];
@@ -421,7 +431,8 @@ RunStats Simulator::run(std::uint32_t entry, std::uint64_t max_instructions) {
         break;
       }
       case Op::Call: {
-        other_[SP] += 1;
+        other_[SP] += 1;  // *++SP = PC + 1: one data write (SPRU063, CALL)
+        data_access(other_[SP]);
         word(other_[SP]) = pc + 1;
         next_pc = pc + 1 + static_cast<std::uint32_t>(u0.a.value);
         control_extra = 3;
@@ -432,6 +443,7 @@ RunStats Simulator::run(std::uint32_t entry, std::uint64_t max_instructions) {
       case Op::Retscond: {
         control_extra = 3;  // RETScond: 4 cycles (SPRU063, RETScond "Cycles")
         if (condition(in.cond)) {
+          data_access(other_[SP]);  // PC = *SP--: one data read (SPRU063, RETScond), the caller's too
           if (call_depth == 0) {
             stop = true;
           } else {
@@ -664,7 +676,7 @@ RunStats Simulator::run(std::uint32_t entry, std::uint64_t max_instructions) {
           if (!r.write) continue;
           if (r.to_memory) {
             const std::uint32_t address = addr[k][2];
-            if (MemoryRegion* m = region_of(address)) data_wait_ += m->wait_states;
+            data_access(address);
             word(address) = r.is_float ? to_c4x_single(r.f) : static_cast<std::uint32_t>(r.i);
             continue;
           }
@@ -715,6 +727,9 @@ RunStats Simulator::run(std::uint32_t entry, std::uint64_t max_instructions) {
     pc = next_pc;
   }
   stats.cycles = static_cast<std::uint64_t>(t);
+  for (std::size_t i = 0; i < regions_.size(); ++i)
+    if (counts_[i].fetches || counts_[i].data_accesses) stats.regions[regions_[i].name] = counts_[i];
+  stats_ = nullptr;
   return stats;
 }
 

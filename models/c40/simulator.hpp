@@ -53,12 +53,29 @@ struct ExtendedReg {
   bool is_float = false;
 };
 
+// What wait states apply to, in one region: its instruction fetches and its data accesses.
+struct RegionCounts {
+  std::uint64_t fetches = 0;
+  std::uint64_t data_accesses = 0;
+};
+
 struct RunStats {
   std::uint64_t cycles = 0;
   std::uint64_t instructions = 0;       // instructions executed (a repeated one each time)
   std::uint64_t conflict_stalls = 0;    // cycles lost to register conflicts
   std::uint64_t wait_state_cycles = 0;  // cycles of wait states (data and fetch)
   std::uint64_t branch_cycles = 0;      // cycles beyond one of standard branches, calls, returns, repeats
+  // Each region's wait states are added to each of these (SPRU031 8.2.3): an instruction fetch
+  // (an RPTS-repeated instruction is fetched once), a data read or write (an input FIFO's read
+  // is one in its region; CALL's push and RETS's pop of the return address are one each on the
+  // stack: SPRU063, CALL and RETScond).
+  std::uint64_t fetches = 0;
+  std::uint64_t data_accesses = 0;
+  std::map<std::string, RegionCounts> regions;  // by region name; a region not touched is absent
+  RegionCounts in(const std::string& region) const {
+    const auto it = regions.find(region);
+    return it == regions.end() ? RegionCounts{} : it->second;
+  }
 };
 
 class Simulator {
@@ -96,6 +113,7 @@ class Simulator {
     std::uint32_t address = 0;
   };
   MemoryRegion* region_of(std::uint32_t address);
+  void data_access(std::uint32_t address);  // its wait states into data_wait_, counted per region
   const Instruction& fetch(std::uint32_t address);
   std::uint32_t effective_address(const Operand& o);
   bool condition(int cond) const;
@@ -115,7 +133,9 @@ class Simulator {
   ExtendedReg ext_[32]{};      // indexed by register number (R0-R7, R8-R11)
   std::uint32_t other_[32]{};  // auxiliary, index, DP, BK, SP, ST, RS, RE, RC, ...
   std::uint32_t st_ = 0;
-  int data_wait_ = 0;  // wait states of the accesses of the current instruction
+  int data_wait_ = 0;                 // wait states of the accesses of the current instruction
+  RunStats* stats_ = nullptr;         // the run's, while it runs
+  std::vector<RegionCounts> counts_;  // per region (regions_'s order), during a run
 };
 
 }  // namespace div2a::c40

@@ -86,8 +86,52 @@ TEST_CASE("instruction fetch from a region with wait states", "[c40][cycles]") {
   sim.load(p);
   sim.set_int(AR0, kRam0);
   sim.set_int(AR1, kRam0 + 1);
+  sim.set_int(SP, kRam0 + 0x80);  // the stack on-chip: RETS's pop adds no wait state
   // 7 cycles as in the parallel-pair test, plus one wait state for each of the 4 fetches
   CHECK(sim.run(p.label("start")).cycles == 11);
+}
+
+TEST_CASE("fetches and data accesses per region: what wait states apply to", "[c40][cycles]") {
+  const Program p = program("accesses");
+  constexpr std::uint32_t kPeripherals = 0x00100000;  // SPRS038's peripheral addresses (ports, timers, DMA)
+  auto run = [&](int code_ws, int local_ws, int port_ws) {
+    Simulator sim;
+    sim.add_region("code", 0, 0x100, code_ws);
+    sim.add_region("ram0", kRam0, 0x400, 0);
+    sim.add_region("ram1", kRam1, 0x400, 0);
+    sim.add_region("local", kLocal, 0x400, local_ws);
+    sim.add_region("peripherals", kPeripherals, 0x100, port_ws);
+    sim.load(p);
+    sim.set_int(AR0, kRam0);
+    sim.set_int(AR1, kLocal);
+    sim.set_int(AR2, kPeripherals + 0x41);
+    sim.set_int(SP, kRam1 + 0x100);
+    sim.word(kRam0) = 5;
+    sim.word(kPeripherals + 0x41) = 7;
+    const RunStats s = sim.run(p.label("start"));
+    CHECK(sim.word(kLocal + 2) == 5);  // the RPTS'd store ran three times
+    CHECK(sim.get_int(R1) == 12);      // 7 + 5
+    return s;
+  };
+  // Run: ldi, rpts, sti x3, ldi, call, addi (sub), retsu (sub's), retsu.
+  // Fetches: ldi, rpts, sti (once: RPTS fetches it once), ldi, call, addi, retsu, retsu = 8, all code.
+  // Data accesses: ram0 2 (the two *ar0 reads), local 3 (the stores), peripherals 1 (the port
+  // read), ram1 3 (call's push, the two pops) = 9.
+  // Cycles with no wait states: ldi 1, rpts 4, sti 3, ldi 1, call 4, addi 1, retsu 4, retsu 4 = 22;
+  // with 1 code, 2 local and 3 port wait states: 22 + 8 * 1 + 3 * 2 + 1 * 3 = 39.
+  const RunStats s = run(1, 2, 3);
+  CHECK(s.fetches == 8);
+  CHECK(s.data_accesses == 9);
+  CHECK(s.in("code").fetches == 8);
+  CHECK(s.in("code").data_accesses == 0);
+  CHECK(s.in("ram0").data_accesses == 2);
+  CHECK(s.in("ram1").data_accesses == 3);
+  CHECK(s.in("local").data_accesses == 3);
+  CHECK(s.in("peripherals").data_accesses == 1);
+  CHECK(s.in("ram0").fetches + s.in("ram1").fetches + s.in("local").fetches + s.in("peripherals").fetches == 0);
+  CHECK(s.cycles == 39);
+  CHECK(s.wait_state_cycles == 17);
+  CHECK(run(0, 0, 0).cycles == 22);
 }
 
 TEST_CASE("RPTS and RPTB by trip count", "[c40][cycles]") {
@@ -106,6 +150,8 @@ TEST_CASE("RPTS fetches the repeated instruction once", "[c40][cycles]") {
   const Program p = program("repeats");
   Simulator sim;
   sim.add_region("code", 0, 0x100, 2);  // two wait states per fetch
+  sim.add_region("ram1", kRam1, 0x100, 0);
+  sim.set_int(SP, kRam1 + 0x80);  // the stack on-chip: RETS's pop adds no wait state
   sim.load(p);
   const RunStats s = sim.run(p.label("start"));
   // Executions: ldf, rpts, addf x5, ldi, rptb, the block's two x3, ldi, rptbd, three slots,
