@@ -36,9 +36,10 @@ inline std::string toolchain_bin() {
 
 constexpr std::uint32_t kRam0 = 0x002ff800, kRam1 = 0x002ffc00, kLocal = 0x00300000, kGlobal = 0x80000000;
 
-inline Simulator make_simulator(int local_wait_states = 0, int global_wait_states = 0) {
+// `code_wait_states`: the code region stands for external memory the listings are linked into.
+inline Simulator make_simulator(int local_wait_states = 0, int global_wait_states = 0, int code_wait_states = 0) {
   Simulator sim;
-  sim.add_region("code", 0, 0x400, 0);
+  sim.add_region("code", 0, 0x400, code_wait_states);
   sim.add_region("ram0", kRam0, 0x400, 0);
   sim.add_region("ram1", kRam1, 0x400, 0);
   sim.add_region("local", kLocal, 0x400, local_wait_states);
@@ -46,5 +47,25 @@ inline Simulator make_simulator(int local_wait_states = 0, int global_wait_state
   sim.set_int(SP, static_cast<std::int32_t>(kRam1 + 0x300));  // the stack in RAM block 1
   return sim;
 }
+
+// A run's data accesses to the DSP's own memory (on-chip RAM and the local bus's memory, where
+// the tests put tables, records, slots and the stack), not to ports: the voxel processor's P1 is
+// on the global bus, a communication port's FIFO among the peripherals.
+inline std::uint64_t own_memory_accesses(const RunStats& s) {
+  return s.in("ram0").data_accesses + s.in("ram1").data_accesses + s.in("local").data_accesses;
+}
+
+// A path's fetches and own-memory accesses over its runs: one figure each (`varied` if not).
+struct AccessTally {
+  std::uint64_t fetches = 0, data_accesses = 0, runs = 0;
+  bool varied = false;
+  void add(const RunStats& s) {
+    const std::uint64_t d = own_memory_accesses(s);
+    if (runs && (s.fetches != fetches || d != data_accesses)) varied = true;
+    fetches = s.fetches;
+    data_accesses = d;
+    ++runs;
+  }
+};
 
 }  // namespace div2a::c40::test

@@ -31,7 +31,14 @@ TEST_CASE("shade's specular path with code and data in external memory: counted 
   const Program shade = load_program(listing_dir() + "/shade.words");
   // The record, table and output on the local bus, the stack too (SP above them).
   constexpr std::uint32_t kRec = kLocal, kTab = kLocal + 0x20, kOutput = kLocal + 0x40;
+  // The specular path by hand (shade.words): fetches: the 29 instructions at 0-1ch (RPTS fetches
+  // its MPYF once), RPTBD, its three slots, the block of 7 three times (21), the last STF and RETSU
+  // = 56. Data accesses: the record's and table's operands up to 1ch (16, NOP *++ar0(5)'s read
+  // among them), the block's FLOAT || STF (2) and MPYF *+ar1(3) (1) three times (9), the last STF,
+  // RETSU's pop = 27.
   const machine::DspPathInfo& in = machine::info(machine::DspPath::ShadeSpecular);
+  REQUIRE(in.fetches == 56);
+  REQUIRE(in.data_accesses == 27);
   for (int w_code : {0, 1, 3})
     for (int w_data : {0, 2, 5}) {
       INFO("code wait states " << w_code << ", data wait states " << w_data);
@@ -42,7 +49,8 @@ TEST_CASE("shade's specular path with code and data in external memory: counted 
       params.lut = render::default_lut();
       // The shading table as write_table lays it out, here in local memory.
       const auto& s = params.shading;
-      for (std::uint32_t i = 0; i < 3; ++i) sim.store_float(kTab + i, static_cast<float>(-static_cast<double>(s.light[i]) / 32767.0));
+      for (std::uint32_t i = 0; i < 3; ++i)
+        sim.store_float(kTab + i, static_cast<float>(-static_cast<double>(s.light[i]) / 32767.0));
       sim.store_float(kTab + 3, static_cast<float>(1.0 / 255.0));
       sim.store_float(kTab + 4, s.ambient);
       sim.store_float(kTab + 5, s.diffuse);

@@ -64,6 +64,7 @@ struct Outcome {
   bool ok = true;
   int path = 0;  // 0 leaves, 1 to the ring, 2 own subcube
   std::uint64_t cycles = 0;
+  RunStats stats;
   std::string why;
 };
 
@@ -86,7 +87,8 @@ Outcome run_segment(Simulator& sim, const Program& prog, const Segment& s, const
     sim.set_int(AR1, static_cast<std::int32_t>(kGeometry));
     sim.set_int(AR2, static_cast<std::int32_t>(kMessage));
     sim.set_int(R0, static_cast<std::int32_t>(s.k));
-    o.cycles = sim.run(prog.label("message"), 2000).cycles;
+    o.stats = sim.run(prog.label("message"), 2000);
+    o.cycles = o.stats.cycles;
     o.path = sim.get_int(R1);
   } catch (const std::exception& e) {
     o.ok = false;
@@ -139,6 +141,7 @@ TEST_CASE("message listing against the C++ on random segments", "[c40][different
 #endif
   int count[3] = {0, 0, 0};
   std::uint64_t lo[3] = {~0ull, ~0ull, ~0ull}, hi[3] = {0, 0, 0};
+  AccessTally tally[3];
   for (const Geometry& g : kGeometries) {
     for (int i = 0; i < kPerGeometry; ++i) {
       const Segment s = random_segment(rng, g);
@@ -148,6 +151,7 @@ TEST_CASE("message listing against the C++ on random segments", "[c40][different
       ++count[o.path];
       lo[o.path] = std::min(lo[o.path], o.cycles);
       hi[o.path] = std::max(hi[o.path], o.cycles);
+      tally[o.path].add(o.stats);
     }
   }
   const char* names[3] = {"leaves", "to the ring", "own subcube"};
@@ -162,6 +166,15 @@ TEST_CASE("message listing against the C++ on random segments", "[c40][different
   CHECK(lo[0] == static_cast<std::uint64_t>(machine::info(machine::DspPath::MessageLeaves).counted));
   CHECK(lo[1] == static_cast<std::uint64_t>(machine::info(machine::DspPath::MessageToRing).counted));
   CHECK(lo[2] == static_cast<std::uint64_t>(machine::info(machine::DspPath::MessageOwnSubcube).counted));
+  // And what wait states would apply to: each path's fetches and data accesses, one figure each.
+  const machine::DspPath charged[3] = {machine::DspPath::MessageLeaves, machine::DspPath::MessageToRing,
+                                       machine::DspPath::MessageOwnSubcube};
+  for (int p = 0; p < 3; ++p) {
+    INFO("message " << names[p]);
+    CHECK_FALSE(tally[p].varied);
+    CHECK(tally[p].fetches == static_cast<std::uint64_t>(machine::info(charged[p]).fetches));
+    CHECK(tally[p].data_accesses == static_cast<std::uint64_t>(machine::info(charged[p]).data_accesses));
+  }
 }
 
 TEST_CASE("any one instruction of message.asm dropped fails the differential test", "[c40][differential]") {

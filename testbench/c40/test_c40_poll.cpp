@@ -18,6 +18,7 @@ constexpr std::uint32_t kResultValue = kGlobal + 0x34 / 4;  // P1 on the global 
 struct Run {
   bool ok = true;
   std::uint64_t cycles = 0;
+  RunStats stats;
 };
 
 Run poll_once(const Program& prog, int empty_polls, int wait_states, std::mt19937& rng, std::uint32_t patch = ~0u) {
@@ -31,7 +32,8 @@ Run poll_once(const Program& prog, int empty_polls, int wait_states, std::mt1993
   Run r;
   try {
     sim.set_int(AR0, static_cast<std::int32_t>(kGlobal));
-    r.cycles = sim.run(prog.label("poll"), 1000).cycles;
+    r.stats = sim.run(prog.label("poll"), 1000);
+    r.cycles = r.stats.cycles;
     r.ok = static_cast<std::uint32_t>(sim.get_int(R1)) == record && sim.input_left(kResultValue) == 0;
   } catch (const std::exception&) {
     r.ok = false;
@@ -56,6 +58,13 @@ TEST_CASE("poll listing: one load and one branch a poll", "[c40][differential]")
       const div2a::machine::DspPathInfo &once = div2a::machine::info(div2a::machine::DspPath::PollCallReturn),
                                         &each = div2a::machine::info(div2a::machine::DspPath::Poll);
       CHECK(r.cycles == static_cast<std::uint64_t>(once.counted + (k + 1) * (each.counted + each.accesses * (1 + w))));
+      // Fetches: ldi and bge a poll, retsu once: 2 (k + 1) + 1; data: RETS's pop only (the
+      // loads are P1's, on the global bus: k + 1 of them).
+      CHECK(r.stats.fetches == static_cast<std::uint64_t>(2 * (k + 1) + 1));
+      CHECK(own_memory_accesses(r.stats) == 1);
+      CHECK(r.stats.in("global").data_accesses == static_cast<std::uint64_t>(k + 1));
+      CHECK(r.stats.fetches == static_cast<std::uint64_t>(once.fetches + (k + 1) * each.fetches));
+      CHECK(own_memory_accesses(r.stats) == static_cast<std::uint64_t>(once.data_accesses + (k + 1) * each.data_accesses));
     }
 }
 

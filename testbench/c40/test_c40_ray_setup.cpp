@@ -137,6 +137,7 @@ struct Tally {
   std::uint64_t hit_lo = ~0ull, hit_hi = 0, miss_lo = ~0ull, miss_hi = 0;
   // Hits by one and by two side paths (index: the axes the ray is parallel to).
   std::uint64_t side_hit_lo[3] = {~0ull, ~0ull, ~0ull}, side_hit_hi[3] = {0, 0, 0};
+  AccessTally hit_access[3];  // fetches and data accesses of the hits by the axes they are parallel to
 };
 
 // `rays_per_view` random pixels of each view through the listing and render::setup_ray. A ray
@@ -187,6 +188,7 @@ Tally run_views(Simulator& sim, const Program& prog, const std::vector<View>& vi
           continue;
         }
         ++t.hits;
+        if (sides < 3) t.hit_access[sides].add(s);
         if (!side) {
           t.hit_lo = std::min(t.hit_lo, s.cycles);
           t.hit_hi = std::max(t.hit_hi, s.cycles);
@@ -274,6 +276,14 @@ void differential(bool perspective) {
                 static_cast<unsigned long long>(t.side_hit_lo[k]), static_cast<unsigned long long>(t.side_hit_hi[k]));
     CHECK(t.side_hit_lo[k] == t.side_hit_hi[k]);
     CHECK(t.side_hit_lo[k] == static_cast<std::uint64_t>(machine::info(static_cast<machine::DspPath>(hit + k)).counted));
+  }
+  // And what wait states would apply to: each hit path's fetches and data accesses, one figure each.
+  for (int k = 0; k <= 2; ++k) {
+    INFO(k << " axes parallel: fetches and data accesses");
+    const machine::DspPathInfo& in = machine::info(static_cast<machine::DspPath>(hit + k));
+    CHECK_FALSE(t.hit_access[k].varied);
+    CHECK(t.hit_access[k].fetches == static_cast<std::uint64_t>(in.fetches));
+    CHECK(t.hit_access[k].data_accesses == static_cast<std::uint64_t>(in.data_accesses));
   }
 }
 

@@ -56,6 +56,7 @@ struct Outcome {
   bool ok = true;
   Path path = Point;
   std::uint64_t cycles = 0;
+  RunStats stats;
   std::string why;
 };
 
@@ -87,6 +88,7 @@ Outcome run_case(Simulator& sim, const Program& prog, const Case& c, int port_wa
     return o;
   }
   o.cycles = s.cycles;
+  o.stats = s;
   const int accesses = port_wait_states ? static_cast<int>(s.wait_state_cycles) / port_wait_states : -1;
   const int want_accesses = want == Dropped ? 1 : (want == End ? 2 : 6);
   auto fail = [&](const std::string& why) {
@@ -120,6 +122,7 @@ TEST_CASE("record-reading listing against the register map and the C++'s rule", 
   std::mt19937 rng(41);
   int count[3] = {0, 0, 0};
   std::uint64_t lo[3] = {~0ull, ~0ull, ~0ull}, hi[3] = {0, 0, 0};
+  AccessTally tally[3];
   constexpr int kCases = 30000;
   for (int i = 0; i < kCases; ++i) {
     const Case c = random_case(rng);
@@ -129,6 +132,7 @@ TEST_CASE("record-reading listing against the register map and the C++'s rule", 
     ++count[o.path];
     lo[o.path] = std::min(lo[o.path], o.cycles);
     hi[o.path] = std::max(hi[o.path], o.cycles);
+    tally[o.path].add(o.stats);
   }
   const char* names[3] = {"dropped", "end of segment", "point"};
   std::printf("c40 read_record differential: %d records, port wait states %d\n", kCases, kPortWaitStates);
@@ -145,6 +149,11 @@ TEST_CASE("record-reading listing against the register map and the C++'s rule", 
   for (int p = 0; p < 3; ++p) {
     const machine::DspPathInfo& in = machine::info(charged[p]);
     CHECK(lo[p] == static_cast<std::uint64_t>(in.counted + in.accesses * (1 + kPortWaitStates)));
+    // What wait states would apply to: its fetches and data accesses (not P1's), one figure each.
+    INFO("read_record " << names[p]);
+    CHECK_FALSE(tally[p].varied);
+    CHECK(tally[p].fetches == static_cast<std::uint64_t>(in.fetches));
+    CHECK(tally[p].data_accesses == static_cast<std::uint64_t>(in.data_accesses));
   }
 }
 

@@ -94,6 +94,7 @@ struct Outcome {
   bool ok = true;
   Path path = Path::Transparent;
   std::uint64_t shade_cycles = 0, composite_cycles = 0;
+  RunStats shade_stats, composite_stats;
   double max_ulps = 0;
   std::string why;
 };
@@ -111,7 +112,8 @@ Outcome run_sample(Simulator& sim, const Program& shade, const Program& composit
     sim.set_int(AR0, static_cast<std::int32_t>(kRecord));
     sim.set_int(AR1, static_cast<std::int32_t>(kTable));
     sim.set_int(AR2, static_cast<std::int32_t>(kOut));
-    o.shade_cycles = sim.run(shade.label("shade"), 2000).cycles;
+    o.shade_stats = sim.run(shade.label("shade"), 2000);
+    o.shade_cycles = o.shade_stats.cycles;
     o.path = listing_path(sim, shade);
     if (o.path != ref) {
       o.ok = false;
@@ -122,7 +124,8 @@ Outcome run_sample(Simulator& sim, const Program& shade, const Program& composit
     if (o.path != Path::Transparent) {
       sim.set_int(AR2, static_cast<std::int32_t>(kOut));
       sim.set_int(AR3, static_cast<std::int32_t>(kRay));
-      o.composite_cycles = sim.run(composite_base + composite.label("composite"), 2000).cycles;
+      o.composite_stats = sim.run(composite_base + composite.label("composite"), 2000);
+      o.composite_cycles = o.composite_stats.cycles;
     }
   } catch (const std::exception& e) {
     o.ok = false;
@@ -162,6 +165,8 @@ TEST_CASE("shading and compositing listings against the C++ on random points", "
   std::map<Path, std::pair<std::uint64_t, std::uint64_t>> cycles;  // min, max shade cycles
   std::uint64_t composite_min = ~0ull, composite_max = 0;
   std::map<Path, double> worst;
+  std::map<Path, AccessTally> tally;
+  AccessTally composite_tally;
   int terminated = 0;
   for (int i = 0; i < kSamples; ++i) {
     const Sample s = random_sample(rng);
@@ -172,7 +177,9 @@ TEST_CASE("shading and compositing listings against the C++ on random points", "
     auto& c = cycles.try_emplace(o.path, ~0ull, 0ull).first->second;
     c.first = std::min(c.first, o.shade_cycles);
     c.second = std::max(c.second, o.shade_cycles);
+    tally[o.path].add(o.shade_stats);
     if (o.path != Path::Transparent) {
+      composite_tally.add(o.composite_stats);
       composite_min = std::min(composite_min, o.composite_cycles);
       composite_max = std::max(composite_max, o.composite_cycles);
       terminated += sim.word(kRay + 4) != 0;
@@ -199,6 +206,16 @@ TEST_CASE("shading and compositing listings against the C++ on random points", "
                                                     {Path::Specular, machine::DspPath::ShadeSpecular}};
   for (const auto& [p, c] : cycles) CHECK(c.first == static_cast<std::uint64_t>(machine::info(charged.at(p)).counted));
   CHECK(composite_min == static_cast<std::uint64_t>(machine::info(machine::DspPath::Composite).counted));
+  // And what wait states would apply to: each path's fetches and data accesses, one figure each.
+  for (const auto& [p, t] : tally) {
+    INFO("shade " << path_name(p));
+    CHECK_FALSE(t.varied);
+    CHECK(t.fetches == static_cast<std::uint64_t>(machine::info(charged.at(p)).fetches));
+    CHECK(t.data_accesses == static_cast<std::uint64_t>(machine::info(charged.at(p)).data_accesses));
+  }
+  CHECK_FALSE(composite_tally.varied);
+  CHECK(composite_tally.fetches == static_cast<std::uint64_t>(machine::info(machine::DspPath::Composite).fetches));
+  CHECK(composite_tally.data_accesses == static_cast<std::uint64_t>(machine::info(machine::DspPath::Composite).data_accesses));
 }
 
 TEST_CASE("any one instruction of shade.asm dropped fails the differential test", "[c40][differential]") {

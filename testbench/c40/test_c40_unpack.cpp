@@ -18,6 +18,7 @@ constexpr std::uint32_t kPeripherals = 0x00100000, kPort0Input = 0x00100041, kSl
 struct Run {
   bool ok = true;
   std::uint64_t cycles = 0;
+  RunStats stats;
 };
 
 Run unpack_once(const Program& prog, std::uint32_t patch_address, bool patch, int wait_states, std::mt19937& rng) {
@@ -36,7 +37,8 @@ Run unpack_once(const Program& prog, std::uint32_t patch_address, bool patch, in
   try {
     sim.set_int(AR0, static_cast<std::int32_t>(kPort0Input));
     sim.set_int(AR1, static_cast<std::int32_t>(kSlot));
-    r.cycles = sim.run(prog.label("unpack"), 200).cycles;
+    r.stats = sim.run(prog.label("unpack"), 200);
+    r.cycles = r.stats.cycles;
   } catch (const std::exception&) {
     r.ok = false;
     return r;
@@ -60,6 +62,14 @@ TEST_CASE("message unpacking listing: 12 words from the port, one a cycle", "[c4
       REQUIRE(r.cycles == static_cast<std::uint64_t>(21 + 12 * w));
       // The machine charges the port's reads at 0 wait states (dsp_routines.hpp).
       if (w == 0) CHECK(r.cycles == static_cast<std::uint64_t>(div2a::machine::info(div2a::machine::DspPath::Unpack).counted));
+      // Fetches: ldi, rpts, the pair (once), sti, retsu = 5. Data accesses to the DSP's memory:
+      // 12 stores into the slot and RETS's pop = 13; the 12 reads are the port's FIFO.
+      CHECK(r.stats.fetches == 5);
+      CHECK(own_memory_accesses(r.stats) == 13);
+      CHECK(r.stats.in("peripherals").data_accesses == 12);
+      CHECK(r.stats.fetches == static_cast<std::uint64_t>(div2a::machine::info(div2a::machine::DspPath::Unpack).fetches));
+      CHECK(own_memory_accesses(r.stats) ==
+            static_cast<std::uint64_t>(div2a::machine::info(div2a::machine::DspPath::Unpack).data_accesses));
     }
   }
 }

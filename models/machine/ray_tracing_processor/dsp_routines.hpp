@@ -37,6 +37,8 @@ enum class DspPath : int {
   Interrupt,                // the interrupt's response, save and restore (an estimate: dsp.interrupt_cycles)
   DmaRecord,                // the CPU takes a record the DMA copied (an estimate: dsp.dma_record_cycles)
   SharedMemory,             // a message's words written to or read from the memory shared with the I/O processor
+  InboxExternalRead,        // a word of a message the software reads from a slot in external memory
+  InboxExternalWrite,       // a word it writes there (its listing counts the word's access at the data's wait states)
   Count
 };
 constexpr int kDspPathCount = static_cast<int>(DspPath::Count);
@@ -47,41 +49,72 @@ struct DspPathInfo {
   int counted;   // cycles with RETS, without the CALL and without port accesses; -1: not a listing
   int accesses;  // port accesses inside the routine (charged apart, at the interface's bus time)
   bool called;   // reached by the dispatch loop's CALL (kCallCycles more); else part of a routine
+  // What the memory's wait states apply to (docs/c40.md, "Where code, data and messages live"),
+  // RETS included, the CALL not: instruction fetches (an RPTS'd instruction once; a port access's
+  // instruction is fetched too), and data accesses to the DSP's own memory: its tables, records,
+  // segment slots and stack (RETS's pop). Port accesses and a communication port's FIFO are not
+  // data memory (their bus time is PortAccess's).
+  int fetches;
+  int data_accesses;
 };
 
 // Cycles the simulator counts (docs/c40.md, "Cycles per path"). Read record: the listing's 21,
 // 23 and 68 cycles at 0 wait states less its 1, 2 and 6 accesses. Poll: each poll is LDI (the
 // access) and a standard BGE (4 cycles), the routine's RETS 4 once.
 inline constexpr std::array<DspPathInfo, kDspPathCount> kDspPaths{{
-    {"ray_setup", "parallel_hit", 142, 0, true},
-    {"ray_setup", "parallel_hit_one_axis_parallel", 146, 0, true},
-    {"ray_setup", "parallel_hit_two_axes_parallel", 150, 0, true},
-    {"ray_setup", "perspective_hit", 229, 0, true},
-    {"ray_setup", "perspective_hit_one_axis_parallel", 226, 0, true},
-    {"ray_setup", "perspective_hit_two_axes_parallel", 223, 0, true},
-    {"poll", "call_return", 4, 0, true},
-    {"poll", "poll", 4, 1, false},
-    {"read_record", "dropped", 20, 1, true},
-    {"read_record", "end_of_segment", 21, 2, true},
-    {"read_record", "point", 62, 6, true},
-    {"shade", "transparent", 10, 0, true},
-    {"shade", "unlit", 51, 0, true},
-    {"shade", "diffuse", 56, 0, true},
-    {"shade", "specular", 65, 0, true},
-    {"composite", "step", 21, 0, true},
-    {"message", "leaves", 28, 0, true},
-    {"message", "to_ring", 62, 0, true},
-    {"message", "own_subcube", 62, 0, true},
-    {"unpack", "message", 21, 0, true},
-    {"port_access", "access", -1, 1, false},
-    {"interrupt", "response", -1, 0, false},
-    {"dma", "record", -1, 0, false},
-    {"shared_memory", "message_words", -1, 0, false},
+    {"ray_setup", "parallel_hit", 142, 0, true, 139, 47},
+    {"ray_setup", "parallel_hit_one_axis_parallel", 146, 0, true, 134, 48},
+    {"ray_setup", "parallel_hit_two_axes_parallel", 150, 0, true, 129, 49},
+    {"ray_setup", "perspective_hit", 229, 0, true, 223, 56},
+    {"ray_setup", "perspective_hit_one_axis_parallel", 226, 0, true, 211, 55},
+    {"ray_setup", "perspective_hit_two_axes_parallel", 223, 0, true, 199, 54},
+    {"poll", "call_return", 4, 0, true, 1, 1},
+    {"poll", "poll", 4, 1, false, 2, 0},
+    {"read_record", "dropped", 20, 1, true, 15, 3},
+    {"read_record", "end_of_segment", 21, 2, true, 20, 5},
+    {"read_record", "point", 62, 6, true, 62, 14},
+    {"shade", "transparent", 10, 0, true, 7, 6},
+    {"shade", "unlit", 51, 0, true, 48, 23},
+    {"shade", "diffuse", 56, 0, true, 53, 26},
+    {"shade", "specular", 65, 0, true, 56, 27},
+    {"composite", "step", 21, 0, true, 18, 18},
+    {"message", "leaves", 28, 0, true, 25, 9},
+    {"message", "to_ring", 62, 0, true, 50, 37},
+    {"message", "own_subcube", 62, 0, true, 50, 37},
+    {"unpack", "message", 21, 0, true, 5, 13},
+    {"port_access", "access", -1, 1, false, 0, 0},
+    {"interrupt", "response", -1, 0, false, 0, 0},
+    {"dma", "record", -1, 0, false, 0, 0},
+    {"shared_memory", "message_words", -1, 0, false, 0, 0},
+    {"inbox_external", "read_words", -1, 0, false, 0, 0},
+    {"inbox_external", "written_words", -1, 0, false, 0, 0},
 }};
 
 constexpr const DspPathInfo& info(DspPath p) { return kDspPaths[static_cast<std::size_t>(p)]; }
 
-// The dispatch loop reaches each routine by a standard CALL: 4 cycles (SPRU031 7.2).
+// The dispatch loop reaches each routine by a standard CALL: 4 cycles (SPRU031 7.2), one fetch
+// (the CALL's word) and one data access (its push of the return address: SPRU063, CALL).
 inline constexpr int kCallCycles = 4;
+inline constexpr int kCallFetches = 1;
+inline constexpr int kCallDataAccesses = 1;
+
+// The listings' code: the words of every .words file in c40/ (a test requires their sum).
+inline constexpr int kDspCodeWords = 590;
+// The software's data as the listings lay it out, beside the segments' slots: the shading table
+// (shade.asm and composite.asm, 10 words), the frame table of ray set-up (the parallel view's 26;
+// the perspective view's is 19), the geometry table (message.asm, 4), the record (read_record.asm
+// and shade.asm, 13), shade's output (4) and message build's output for the ring (12).
+inline constexpr int kDspDataWords = 10 + 26 + 4 + 13 + 4 + 12;
+// A segment in flight keeps its message in a slot of its own (message.asm reads it at the end).
+inline constexpr int kRayMessageSlotWords = 12;
+// The stack: the dispatch loop's CALL (one return address) and an interrupt's context save (the
+// C40's return address, ST and the registers a handler uses: our allowance, up to 31 words).
+inline constexpr int kDspStackWords = 32;
+// On-chip RAM: blocks 0 and 1, 1K words each (SPRS038, memory map: 002F F800h-002F FFFFh).
+inline constexpr int kOnChipWords = 2 * 1024;
+// Of a message the software writes into a slot or reads from it (docs/c40.md, "Where code, data
+// and messages live"): ray set-up's output (ray_setup.asm's AR2: hits, first point, increment),
+// message build's 12 words (own subcube), unpacking's or a segment's start's 12 reads.
+inline constexpr int kRaySetupSlotWords = 7;
 
 }  // namespace div2a::machine
