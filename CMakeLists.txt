@@ -286,6 +286,7 @@ if(DIV2A_BUILD_TESTS)
     testbench/machine/ray_tracing_processor/test_ray_tracing_processor.cpp
     testbench/machine/ray_tracing_processor/test_dsp_quantum.cpp
     testbench/machine/ray_tracing_processor/test_dsp_cost_model.cpp
+    testbench/machine/ray_tracing_processor/test_dsp_memory.cpp
     testbench/machine/watchdog/test_watchdog.cpp
     testbench/volume/test_volume_files.cpp
     testbench/volume/test_classification.cpp

@@ -151,6 +151,38 @@ void declare_dsp(std::vector<MachineKey>& k) {
                             "our estimate: a 'C40-40 bus cycle with no wait state (50 ns); from one voxel-processor clock "
                             "(25 ns) to a bus cycle with a wait state")
                   .when([](const M& m) { return m.dsp.cost_model == DspCostModelKind::Counted; }));
+  // Where code, data and messages live (docs/c40.md, "Where code, data and messages live"): only
+  // the counted model has fetches and data accesses to charge.
+  const auto counted = [](const M& m) { return m.dsp.cost_model == DspCostModelKind::Counted; };
+  k.push_back(choice<M>(
+                  "dsp.code_memory", [](auto& m) -> auto& { return m.dsp.code_memory; },
+                  "counted: where the listings' code lives: on-chip RAM, or the local or global bus's external memory "
+                  "(each instruction fetch pays its wait states)")
+                  .when(counted));
+  k.push_back(choice<M>(
+                  "dsp.data_memory", [](auto& m) -> auto& { return m.dsp.data_memory; },
+                  "counted: where the software's tables, record, segment slots and stack live (each data access pays "
+                  "its memory's wait states)")
+                  .when(counted));
+  k.push_back(choice<M>(
+                  "dsp.inbox_memory", [](auto& m) -> auto& { return m.dsp.inbox_memory; },
+                  "counted: where the ray messages beyond what on-chip RAM holds wait: the local or global bus's "
+                  "external memory (each word the software writes or reads there pays its wait states)")
+                  .when(counted));
+  k.push_back(integer<M>(
+                  "dsp.local_wait_states", [](auto& m) -> auto& { return m.dsp.local_wait_states; }, 0, 7, "cycles",
+                  "counted: wait states of an access to the DSP board's local-bus memory")
+                  .estimate(0, 2,
+                            "our estimate: 25-35 ns SRAM of the early 1990s behind the 'C40-40's 50 ns bus cycle; 0 with "
+                            "the fastest parts, 2 with slow ones (docs/c40.md)")
+                  .when(counted));
+  k.push_back(integer<M>(
+                  "dsp.global_wait_states", [](auto& m) -> auto& { return m.dsp.global_wait_states; }, 0, 7, "cycles",
+                  "counted: wait states of an access to the DSP board's global-bus memory")
+                  .estimate(1, 3,
+                            "our estimate: the local bus's SRAM behind the global bus's buffers and decoding, one more "
+                            "wait state; up to 3 (docs/c40.md)")
+                  .when(counted));
   k.push_back(number<M>(
       "dsp.quantum_ns", [](auto& m) -> auto& { return m.dsp.quantum_ns; }, 1, 1e6, "ns",
       "how far a DSP's software runs ahead of the machine before it synchronises (the TLM quantum)"));

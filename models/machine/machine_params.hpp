@@ -2,12 +2,14 @@
 // bus, the DSP's time. Plain structs; docs/machine.md gives the defaults' sources.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <string>
 
 #include "common/config.hpp"
 #include "common/enum_names.hpp"
+#include "machine/ray_tracing_processor/dsp_routines.hpp"
 #include "rendering/ray_software.hpp"
 #include "timing/memory_path.hpp"
 #include "voxel_processor/voxel_processor_params.hpp"
@@ -24,7 +26,22 @@ enum class ResultReading { Polling, Interrupt, Dma };
 // What the DSP's software costs (docs/machine.md "The DSP's time"): each routine's path counted on
 // its C40 listing (ray_tracing_processor/dsp_routines.hpp), or the estimated table below.
 enum class DspCostModelKind { Counted, Estimated };
+// Where the DSP's code or data lives (docs/c40.md, "Where code, data and messages live"): on-chip
+// RAM (no wait states), or the external memory of its local or its global bus (SPRS038).
+enum class DspMemory { OnChip, Local, Global };
+// Where the messages beyond on-chip RAM go.
+enum class DspExternalMemory { Local, Global };
 }  // namespace div2a::machine
+template <>
+struct div2a::EnumNames<div2a::machine::DspMemory> {
+  static constexpr std::array<std::pair<machine::DspMemory, const char*>, 3> all{
+      {{machine::DspMemory::OnChip, "on_chip"}, {machine::DspMemory::Local, "local"}, {machine::DspMemory::Global, "global"}}};
+};
+template <>
+struct div2a::EnumNames<div2a::machine::DspExternalMemory> {
+  static constexpr std::array<std::pair<machine::DspExternalMemory, const char*>, 2> all{
+      {{machine::DspExternalMemory::Local, "local"}, {machine::DspExternalMemory::Global, "global"}}};
+};
 template <>
 struct div2a::EnumNames<div2a::machine::DspCostModelKind> {
   static constexpr std::array<std::pair<machine::DspCostModelKind, const char*>, 2> all{
@@ -73,7 +90,33 @@ struct DspCostModel {
   // How far a DSP's software runs ahead of the rest of the machine before it synchronises
   // (TLM-2.0's quantum keeper, IEEE 1666-2011 16.2): a wall-time knob, not the hardware's.
   double quantum_ns = 1000;
+  // Counted: where code, data and the messages beyond on-chip RAM live, and the wait states of
+  // the board's local and global memory (estimates: docs/c40.md, "Where code, data and messages
+  // live"). Each path is charged its fetches and data accesses times its memory's wait states.
+  DspMemory code_memory = DspMemory::OnChip;
+  DspMemory data_memory = DspMemory::OnChip;
+  DspExternalMemory inbox_memory = DspExternalMemory::Local;
+  int local_wait_states = 1;
+  int global_wait_states = 2;
+  // Ray messages on-chip: -1 derives them from what on-chip RAM holds (inbox_on_chip_messages());
+  // a test may set fewer (not a scenario key: the figure is derived).
+  int inbox_on_chip_limit = -1;
   double effective_cycle_ns() const { return cycle_ns / speed_factor; }
+  int wait_states(DspMemory m) const {
+    return m == DspMemory::OnChip ? 0 : m == DspMemory::Local ? local_wait_states : global_wait_states;
+  }
+  int inbox_wait_states() const { return inbox_memory == DspExternalMemory::Local ? local_wait_states : global_wait_states; }
+  // On-chip words the placement takes: the code if on-chip, the data (tables, the segments'
+  // slots, the stack) if on-chip (dsp_routines.hpp's figures; above 2K words it does not fit).
+  int on_chip_words_used() const {
+    const int data = kDspDataWords + rays_in_flight * kRayMessageSlotWords + kDspStackWords;
+    return (code_memory == DspMemory::OnChip ? kDspCodeWords : 0) + (data_memory == DspMemory::OnChip ? data : 0);
+  }
+  // Ray messages that fit in what on-chip RAM has left, 12 words each (at least 0).
+  int inbox_on_chip_messages() const {
+    const int derived = std::max(0, kOnChipWords - on_chip_words_used()) / kRayMessageSlotWords;
+    return inbox_on_chip_limit >= 0 ? std::min(derived, inbox_on_chip_limit) : derived;
+  }
 };
 constexpr int kMaxRaysInFlight = 64;
 

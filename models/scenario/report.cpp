@@ -112,6 +112,8 @@ PerProcessor per_processor(machine::Div2aMachine& m, double period, double frame
                                     {"messages_forwarded", d.messages_forwarded},
                                     {"messages_received", d.messages_received},
                                     {"inbox_peak", d.inbox_peak},
+                                    {"inbox_peak_words", d.inbox_peak_words},
+                                    {"inbox_external", d.inbox_external},
                                     {"final_values", d.finals},
                                     {"in_flight_peak", d.in_flight_peak},
                                     {"interrupts", d.interrupts},

@@ -523,6 +523,17 @@ Scenario finish(const Reader& r, const Sections& s, Scenario sc) {
   // state (or each frame again), so the two are refused together, before anything runs.
   if (sc.sequence.frames > 1 && (any_fault || (s.find("faults") && !s.find("faults")->empty())))
     r.fail("sequence.frames", "must be 1 with a fault injected (each frame would inject it again)", s.find("sequence.frames"));
+  // Code and data placed on-chip must fit its 2K words (SPRS038, memory map; docs/c40.md, "Where
+  // code, data and messages live"): the key that put the larger part there is named.
+  if (mp.dsp.cost_model == machine::DspCostModelKind::Counted && mp.dsp.on_chip_words_used() > machine::kOnChipWords) {
+    const bool code = mp.dsp.code_memory == machine::DspMemory::OnChip;
+    const char* key = code ? "dsp.code_memory" : "dsp.data_memory";
+    r.fail(key,
+           "on_chip does not fit: " + std::to_string(mp.dsp.on_chip_words_used()) + " words of code (" +
+               std::to_string(code ? machine::kDspCodeWords : 0) + ") and data against the C40's " +
+               std::to_string(machine::kOnChipWords) + " words on-chip; place code or data in local or global memory",
+           s.find(key));
+  }
   // A speed grade sets the DSP's cycle and, unless given, its ports' rate (data sheet SPRS038); a
   // cycle given beside it must be the grade's (scenario.json writes both).
   if (mp.dsp.grade > 0) {

@@ -32,7 +32,9 @@ std::string without_decoupling_keys(ordered_json j) {
                         "result_reading", "frame_buffer_ms", "bound_fraction", "bounds"})
     j.erase(k);
   for (auto& d : j["dsps"])
-    for (const char* k : {"in_flight_peak", "interrupts", "dma_ms", "routines", "beyond_end_ms"}) d.erase(k);
+    for (const char* k : {"in_flight_peak", "interrupts", "dma_ms", "routines", "beyond_end_ms", "inbox_peak_words",
+                          "inbox_external"})  // the keys added since (the estimated table charges no memory)
+      d.erase(k);
   return j.dump(2) + "\n";
 }
 

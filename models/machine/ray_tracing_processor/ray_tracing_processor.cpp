@@ -35,18 +35,28 @@ RayTracingProcessor::RayTracingProcessor(sc_core::sc_module_name name, int index
   // processor's bus faster); estimated: the table's cycles of the DSP, as before.
   port_access_time_ = counted_ ? sc_core::sc_time(std::max(d.port_access_ns, cycle_ns_), sc_core::SC_NS)
                                : sc_core::sc_time(cycle_ns_ * d.port_access_cycles, sc_core::SC_NS);
+  // Counted: each fetch and data access pays its memory's wait states (docs/c40.md, "Where code,
+  // data and messages live"), the CALL's fetch and push included; the messages beyond on-chip RAM
+  // wait in dsp.inbox_memory. Estimated: no memory is modelled, the inbox unbounded as before.
+  const int w_code = counted_ ? d.wait_states(d.code_memory) : 0, w_data = counted_ ? d.wait_states(d.data_memory) : 0;
+  inbox_on_chip_ = counted_ ? static_cast<std::size_t>(d.inbox_on_chip_messages()) : static_cast<std::size_t>(-1);
   for (int i = 0; i < kDspPathCount; ++i) {
     const DspPath p = static_cast<DspPath>(i);
     const DspPathInfo& in = info(p);
     int c = 0;
-    if (p == DspPath::PortAccess)
+    if (p == DspPath::InboxExternalRead)  // a word: its wait states (the instruction's cycle is the routine's)
+      c = counted_ ? d.inbox_wait_states() : 0;
+    else if (p == DspPath::InboxExternalWrite)  // its listing already counts the store at the data's wait states
+      c = counted_ ? std::max(0, d.inbox_wait_states() - w_data) : 0;
+    else if (p == DspPath::PortAccess)
       c = counted_ ? 0 : d.port_access_cycles;  // counted: its time is the interface's, not the DSP's cycles
     else if (p == DspPath::Interrupt)
       c = d.interrupt_cycles;
     else if (p == DspPath::DmaRecord)
       c = d.dma_record_cycles;
     else if (counted_)
-      c = in.counted + (in.called ? kCallCycles : 0);
+      c = in.counted + (in.called ? kCallCycles : 0) + (in.fetches + (in.called ? kCallFetches : 0)) * w_code +
+          (in.data_accesses + (in.called ? kCallDataAccesses : 0)) * w_data;
     else  // the estimated table: what it names, nothing for the rest
       switch (p) {
         case DspPath::RaySetupParallelHit:
@@ -99,6 +109,33 @@ void RayTracingProcessor::charge(DspPath p) {
   c.cycles += static_cast<std::uint64_t>(path_cycles_[i]);
   c.time += t;
 }
+
+void RayTracingProcessor::charge_inbox_words(DspPath p, int words) {
+  const std::size_t i = static_cast<std::size_t>(p);
+  const sc_core::sc_time t = path_time_[i] * static_cast<double>(words);
+  qk_.inc(t);
+  stats_.dsp_busy += t;
+  ImageProcessorStats::PathCount& c = stats_.paths[i];
+  c.calls += static_cast<std::uint64_t>(words);
+  c.cycles += static_cast<std::uint64_t>(words) * static_cast<std::uint64_t>(path_cycles_[i]);
+  c.time += t;
+}
+
+// A new message's slot: on-chip while on-chip RAM has one free, else in external memory.
+// `takes_slot` false: it waits outside the DSP's memory (the I/O processor's) and takes none.
+bool RayTracingProcessor::place_in_inbox(bool takes_slot) {
+  if (!takes_slot) return false;
+  ++inbox_slots_used_;
+  stats_.inbox_peak_words = std::max<std::uint64_t>(stats_.inbox_peak_words, inbox_slots_used_ * kRayMessageWords);
+  if (inbox_on_chip_used_ < inbox_on_chip_) {
+    ++inbox_on_chip_used_;
+    return false;
+  }
+  ++stats_.inbox_external;
+  return true;
+}
+
+void RayTracingProcessor::note_inbox_peak() { stats_.inbox_peak = std::max<std::uint64_t>(stats_.inbox_peak, inbox_.size()); }
 
 void RayTracingProcessor::idle(const sc_core::sc_time& t) { qk_.inc(t); }
 
@@ -309,8 +346,12 @@ void RayTracingProcessor::final_value(const RayMessage& m) {
 void RayTracingProcessor::from_ring(tlm::tlm_generic_payload& t, sc_core::sc_time&) {
   RayMessage m = decode(words_of(t));
   m.hops = 1;  // from the ring: the DSP unpacks it (a hand-over within the processor is 0)
-  inbox_.push_back(m);
-  stats_.inbox_peak = std::max<std::uint64_t>(stats_.inbox_peak, inbox_.size());
+  // Its words reach the DSP's memory by the port's DMA (no CPU time); with an I/O processor it
+  // waits in their shared memory instead and takes no slot of the DSP's.
+  const bool slot = !shared_memory_;
+  const bool external = place_in_inbox(slot);
+  inbox_.push_back(InboxEntry{m, external, slot && !external});
+  note_inbox_peak();
   inbox_event_.notify(sc_core::SC_ZERO_TIME);
   t.set_response_status(tlm::TLM_OK_RESPONSE);
 }
@@ -328,7 +369,10 @@ void RayTracingProcessor::forward_or_finish(RayMessage m, const FixedPoint3& nex
   if (m.destination == index_) {  // the next subcube is this processor's own: it stays in memory
     charge(DspPath::MessageOwnSubcube);
     m.hops = 0;
-    inbox_.push_back(m);
+    const bool external = place_in_inbox(true);
+    if (external) charge_inbox_words(DspPath::InboxExternalWrite, kRayMessageWords);  // message build writes its 12 words there
+    inbox_.push_back(InboxEntry{m, external, !external});
+    note_inbox_peak();
     return;
   }
   m.origin = index_;
@@ -448,7 +492,7 @@ void RayTracingProcessor::frame_software() {
   // keeper's syncs), so that its clock never runs a whole initiation ahead of the others; its own
   // rays still come first, before any message that arrived meanwhile (the software's order).
   {  // a block: this thread never returns, so what it keeps on its stack past here is never freed
-    std::deque<RayMessage> own;
+    std::deque<InboxEntry> own;
     for (int y = 0; y < v.height; ++y)
       for (int x = 0; x < v.width; ++x) {
         const render::Ray ray = render::setup_ray(v, clen, x, y);
@@ -469,11 +513,13 @@ void RayTracingProcessor::frame_software() {
         m.destination = index_;
         ++stats_.rays_started;
         started_.push_back(m.pixel);
-        own.push_back(m);
+        const bool external = place_in_inbox(true);
+        if (external) charge_inbox_words(DspPath::InboxExternalWrite, kRaySetupSlotWords);  // ray set-up writes its words there
+        own.push_back(InboxEntry{m, external, !external});
         if (qk_.need_sync()) sync();
       }
     inbox_.insert(inbox_.begin(), own.begin(), own.end());
-    stats_.inbox_peak = std::max<std::uint64_t>(stats_.inbox_peak, inbox_.size());
+    note_inbox_peak();
   }
   if (events_)
     events_->complete(index_, TraceRecorder::kDsp, "ray initiation", initiation_start, local_ns() - initiation_start, "rays",
@@ -489,12 +535,18 @@ void RayTracingProcessor::frame_software() {
       ready_.pop_front();
     }
     while (room && ready_.empty() && flights_.size() < rays_in_flight_ && !inbox_.empty() && (room = instruction_room())) {
-      RayMessage m = inbox_.front();
+      const InboxEntry e = inbox_.front();
       inbox_.pop_front();
+      const RayMessage& m = e.m;
+      if (e.on_chip) --inbox_on_chip_used_;
+      if (e.on_chip || e.external) --inbox_slots_used_;
       if (m.hops > 0) {  // unpack a message from the ring, read from the memory shared with the I/O processor
         if (shared_memory_) charge(DspPath::SharedMemory);
         charge(DspPath::Unpack);
       }
+      // From an external slot its 12 words are read once (unpacking's reads, or the start's copy
+      // into the segment's on-chip slot).
+      if (e.external) charge_inbox_words(DspPath::InboxExternalRead, kRayMessageWords);
       start_segment(m);
     }
     if (flights_.empty()) {

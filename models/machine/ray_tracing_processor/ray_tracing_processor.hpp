@@ -40,6 +40,8 @@ struct ImageProcessorStats {
   std::uint64_t rays_started = 0, segments = 0, records = 0, messages_sent = 0, messages_forwarded = 0;
   std::uint64_t messages_received = 0;
   std::uint64_t inbox_peak = 0;                          // ray messages waiting in the ray tracing processor's memory
+  std::uint64_t inbox_peak_words = 0;                    // the words they take at their peak (12 a message)
+  std::uint64_t inbox_external = 0;                      // messages placed in external memory (dsp.inbox_memory)
   sc_core::sc_time dsp_polling = sc_core::SC_ZERO_TIME;  // of dsp_busy: polls of an empty FIFO
   std::uint64_t finals = 0, searches = 0, traces = 0;
   sc_core::sc_time dsp_busy = sc_core::SC_ZERO_TIME;
@@ -170,7 +172,18 @@ class RayTracingProcessor : public sc_core::sc_module {
   tlm::tlm_generic_payload ring_payload_, bus_payload_;
   RayWords out_words_{};
   FinalWords final_words_{};
-  std::deque<RayMessage> inbox_;  // ray messages for this processor
+  // A ray message waiting for the DSP, and whether its slot is in external memory.
+  struct InboxEntry {
+    RayMessage m;
+    bool external = false;  // its slot is in external memory
+    bool on_chip = false;   // its slot is on-chip (neither: it waits in the I/O processor's memory)
+  };
+  std::deque<InboxEntry> inbox_;  // ray messages for this processor
+  // Slots: the messages on-chip RAM holds (derived: DspCostModel::inbox_on_chip_messages), those in use.
+  std::size_t inbox_on_chip_ = 0, inbox_on_chip_used_ = 0, inbox_slots_used_ = 0;
+  bool place_in_inbox(bool takes_slot);           // a slot for a new message: true when it is external
+  void charge_inbox_words(DspPath p, int words);  // words written to or read from an external slot
+  void note_inbox_peak();
   sc_core::sc_event inbox_event_;
   bool out_of_time_ = false;
   sc_core::sc_event never_;  // what a DSP out of time waits for

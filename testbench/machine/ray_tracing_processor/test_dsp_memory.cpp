@@ -70,14 +70,14 @@ TEST_CASE("DSP memory: code on the local bus and data on the global, each path p
   mp.dsp.global_wait_states = 3;
   const rtptest::AloneRun r = rtptest::run_alone(head, mp);
   // counted + CALL 4 + (fetches + the CALL's 1) * 2 + (data accesses + the CALL's push 1) * 3:
-  CHECK(per_call(r.stats, DspPath::ShadeSpecular) == 65 + 4 + 57 * 2 + 28 * 3);       // 267
-  CHECK(per_call(r.stats, DspPath::ShadeTransparent) == 10 + 4 + 8 * 2 + 7 * 3);      // 51
-  CHECK(per_call(r.stats, DspPath::Composite) == 21 + 4 + 19 * 2 + 19 * 3);           // 120
-  CHECK(per_call(r.stats, DspPath::ReadRecordPoint) == 62 + 4 + 63 * 2 + 15 * 3);     // 237
+  CHECK(per_call(r.stats, DspPath::ShadeSpecular) == 65 + 4 + 57 * 2 + 28 * 3);          // 267
+  CHECK(per_call(r.stats, DspPath::ShadeTransparent) == 10 + 4 + 8 * 2 + 7 * 3);         // 51
+  CHECK(per_call(r.stats, DspPath::Composite) == 21 + 4 + 19 * 2 + 19 * 3);              // 120
+  CHECK(per_call(r.stats, DspPath::ReadRecordPoint) == 62 + 4 + 63 * 2 + 15 * 3);        // 237
   CHECK(per_call(r.stats, DspPath::RaySetupParallelHit) == 142 + 4 + 140 * 2 + 48 * 3);  // 570
-  CHECK(per_call(r.stats, DspPath::MessageLeaves) == 28 + 4 + 26 * 2 + 10 * 3);       // 114
-  CHECK(per_call(r.stats, DspPath::PollCallReturn) == 4 + 4 + 2 * 2 + 2 * 3);         // 18
-  CHECK(per_call(r.stats, DspPath::Poll) == 4 + 2 * 2);  // not called: its two fetches, no data
+  CHECK(per_call(r.stats, DspPath::MessageLeaves) == 28 + 4 + 26 * 2 + 10 * 3);          // 114
+  CHECK(per_call(r.stats, DspPath::PollCallReturn) == 4 + 4 + 2 * 2 + 2 * 3);            // 18
+  CHECK(per_call(r.stats, DspPath::Poll) == 4 + 2 * 2);                                  // not called: its two fetches, no data
   // The port's accesses stay their interface's time.
   const auto& a = of(r.stats, DspPath::PortAccess);
   CHECK(a.time == sc_core::sc_time(50, sc_core::SC_NS) * static_cast<double>(a.calls));
@@ -104,7 +104,8 @@ TEST_CASE("DSP memory: a tiny frame with room on-chip for 10 messages, the rest 
   CHECK(of(r.stats, DspPath::InboxExternalWrite).cycles == 7 * 3 * external);
   CHECK(of(r.stats, DspPath::InboxExternalRead).calls == 12 * external);
   CHECK(of(r.stats, DspPath::InboxExternalRead).cycles == 12 * 3 * external);
-  CHECK(of(r.stats, DspPath::InboxExternalRead).time == sc_core::sc_time(50.0 * 36, sc_core::SC_NS) * static_cast<double>(external));
+  CHECK(of(r.stats, DspPath::InboxExternalRead).time ==
+        sc_core::sc_time(50.0 * 36, sc_core::SC_NS) * static_cast<double>(external));
   // With the derived 112 on-chip slots: only the rays beyond 112 go external.
   auto derived = one_processor(32, 16);
   derived.dsp.local_wait_states = 3;
