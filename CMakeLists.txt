@@ -289,6 +289,7 @@ if(DIV2A_BUILD_TESTS)
     testbench/machine/ray_tracing_processor/test_ray_tracing_processor.cpp
     testbench/machine/ray_tracing_processor/test_dsp_quantum.cpp
     testbench/machine/ray_tracing_processor/test_dsp_cost_model.cpp
+    testbench/machine/ray_tracing_processor/test_dsp_memory.cpp
     testbench/machine/watchdog/test_watchdog.cpp
     testbench/volume/test_volume_files.cpp
     testbench/volume/test_classification.cpp
@@ -430,7 +431,8 @@ if(DIV2A_BUILD_TESTS)
     testbench/c40/test_c40_ray_setup.cpp
     testbench/c40/test_c40_read_record.cpp
     testbench/c40/test_c40_unpack.cpp
-    testbench/c40/test_c40_poll.cpp)
+    testbench/c40/test_c40_poll.cpp
+    testbench/c40/test_c40_memory.cpp)
   target_include_directories(div2a_c40_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(div2a_c40_tests PRIVATE DIV2A_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   target_link_libraries(div2a_c40_tests PRIVATE div2a_c40 div2a_rendering Catch2::Catch2)
