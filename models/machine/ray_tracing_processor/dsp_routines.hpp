@@ -37,6 +37,27 @@ enum class DspPath : int {
   Interrupt,                // the interrupt's response, save and restore (an estimate: dsp.interrupt_cycles)
   DmaRecord,                // the CPU takes a record the DMA copied (an estimate: dsp.dma_record_cycles)
   SharedMemory,             // a message's words written to or read from the memory shared with the I/O processor
+  // dispatch.asm's `dispatch`: the loop's choice, once per step of frame_software's loop
+  DispatchIdle,               // no flight and no message: the CPU idles until one comes
+  DispatchWait,               // the head flight's record next (the inbox empty)
+  DispatchWaitAtLimit,        // the same, rays_in_flight reached with messages waiting
+  DispatchWaitFullReady,      // a trace1 ready but STATUS says the FIFO is full (1 access)
+  DispatchWaitFullTake,       // a message waiting but STATUS says the FIFO is full (1 access)
+  DispatchIssueReady,         // ready_'s head issued (fewer outstanding than the FIFO holds)
+  DispatchIssueReadyStatus,   // the same after STATUS said there is room (1 access)
+  DispatchTakeMessage,        // the inbox's next message started
+  DispatchTakeMessageStatus,  // the same after STATUS said there is room (1 access)
+  // dispatch.asm's `record`: record_for_head's tree, once per record read
+  RecordDropped,          // a terminated ray's point
+  RecordPoint,            // a point: shade and composite next
+  RecordEndForward,       // a trace1's end of segment: forward or finish next
+  RecordEndFinal,         // a terminated ray's end of segment: its final value next
+  RecordSearchEnd,        // a search ended without the threshold: forward or finish next
+  RecordThresholdIssued,  // a search over the threshold: its trace1 issued from the point that exceeded it
+  RecordThresholdQueued,  // the same, queued in ready_ (the FIFO may be full)
+  IssueInstruction,       // issue.asm: SEARCH or TRACE1 (7 port writes, charged apart)
+  IssueLoadThreshold,     // issue.asm: LOAD THRESHOLD, once a frame (8 port writes)
+  FinalValue,             // final.asm: the final value's five words to the bus (the bus's time apart)
   Count
 };
 constexpr int kDspPathCount = static_cast<int>(DspPath::Count);
@@ -77,6 +98,27 @@ inline constexpr std::array<DspPathInfo, kDspPathCount> kDspPaths{{
     {"interrupt", "response", -1, 0, false},
     {"dma", "record", -1, 0, false},
     {"shared_memory", "message_words", -1, 0, false},
+    // dispatch.asm. Dispatch: the cycles with RETS at 0 wait states less the STATUS read's 1.
+    {"dispatch", "idle", 23, 0, true},
+    {"dispatch", "wait", 33, 0, true},
+    {"dispatch", "wait_at_limit", 38, 0, true},
+    {"dispatch", "wait_full_ready", 43, 1, true},
+    {"dispatch", "wait_full_take", 49, 1, true},
+    {"dispatch", "issue_ready", 33, 0, true},
+    {"dispatch", "issue_ready_status", 38, 1, true},
+    {"dispatch", "take_message", 45, 0, true},
+    {"dispatch", "take_message_status", 50, 1, true},
+    {"record", "dropped", 21, 0, true},
+    {"record", "point", 21, 0, true},
+    {"record", "end_forward", 23, 0, true},
+    {"record", "end_final", 23, 0, true},
+    {"record", "search_end", 23, 0, true},
+    {"record", "threshold_issued", 58, 0, true},
+    {"record", "threshold_queued", 62, 0, true},
+    // issue.asm: 23 and 24 cycles less its 7 and 8 port writes; final.asm: 16 less its 5 stores.
+    {"issue", "instruction", 16, 7, true},
+    {"issue", "load_threshold", 16, 8, true},
+    {"final", "value", 11, 5, true},
 }};
 
 constexpr const DspPathInfo& info(DspPath p) { return kDspPaths[static_cast<std::size_t>(p)]; }
