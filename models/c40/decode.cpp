@@ -227,6 +227,10 @@ Instruction decode(std::uint32_t w) {
   in.word = w;
   Unit& u = in.unit[0];
   const std::uint32_t top3 = bits(w, 31, 29);
+  if (w == 0x06000000u) {  // IDLE: opcode 000011000 with no operand (SPRU063 13, IDLE)
+    u.op = Op::Idle;
+    return in;
+  }
   if (top3 == 0) {  // general two-operand format (SPRU063 13.1, "general addressing modes")
     GeneralEntry e{};
     if (!general_entry(bits(w, 28, 23), e)) return invalid(w);
@@ -299,8 +303,9 @@ Instruction decode(std::uint32_t w) {
     } else if (bits(w, 31, 21) == (0x78800000u >> 21) && bits(w, 15, 0) == 0) {  // RETScond
       u.op = Op::Retscond;
       in.cond = static_cast<int>(bits(w, 20, 16));
-    } else if (w == 0x06000000u) {
-      u.op = Op::Idle;
+    } else if (bits(w, 31, 21) == (0x78000000u >> 21) && bits(w, 15, 0) == 0) {  // RETIcond
+      u.op = Op::Reticond;
+      in.cond = static_cast<int>(bits(w, 20, 16));
     } else {
       return invalid(w);
     }
@@ -503,6 +508,8 @@ const char* op_name(Op op) {
       return "db";
     case Op::Retscond:
       return "rets";
+    case Op::Reticond:
+      return "reti";
     case Op::Rpts:
       return "rpts";
     case Op::Rptb:
@@ -667,6 +674,8 @@ std::string disassemble(const Instruction& in, std::uint32_t pc) {
       return std::string(in.delayed ? "rptbd " : "rptb ") + operand_text(u.a, pc, offset);
     case Op::Retscond:
       return std::string("rets") + (in.cond == 0 ? "u" : cond_name(in.cond));
+    case Op::Reticond:
+      return std::string("reti") + (in.cond == 0 ? "u" : cond_name(in.cond));
     case Op::Idle:
       return "idle";
     case Op::Rpts:

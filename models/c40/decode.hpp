@@ -51,6 +51,7 @@ enum class Op : std::uint8_t {
   Call,
   Dbcond,
   Retscond,
+  Reticond,  // RETIcond: the return from an interrupt (SPRU063 13, RETIcond)
   Rpts,
   Rptb,
   Idle,

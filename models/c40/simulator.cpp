@@ -375,7 +375,7 @@ RunStats Simulator::run(std::uint32_t entry, std::uint64_t max_instructions) {
         }
       }
     }
-    if (in.unit[0].op == Op::Call || in.unit[0].op == Op::Retscond) needs(3);
+    if (in.unit[0].op == Op::Call || in.unit[0].op == Op::Retscond || in.unit[0].op == Op::Reticond) needs(3);
     if (in.unit[0].op == Op::Dbcond) needs(1);  // DBcond decrements its AR in the decode phase
     const std::int64_t stall = std::max<std::int64_t>(0, ready - (t + 1));
     stats.conflict_stalls += static_cast<std::uint64_t>(stall);
@@ -432,6 +432,23 @@ RunStats Simulator::run(std::uint32_t entry, std::uint64_t max_instructions) {
       case Op::Retscond: {
         control_extra = 3;  // RETScond: 4 cycles (SPRU063, RETScond "Cycles")
         if (condition(in.cond)) {
+          if (call_depth == 0) {
+            stop = true;
+          } else {
+            next_pc = word(other_[SP]);
+            other_[SP] -= 1;
+            --call_depth;
+            group_write[3] = t + 1 + stall;
+          }
+        }
+        break;
+      }
+      case Op::Reticond: {
+        // RETIcond: as RETScond, 4 cycles, and the global interrupt enable set again (ST's GIE,
+        // bit 13; SPRU063 13, RETIcond). With no CALL open it ends the run: the handler's return.
+        control_extra = 3;
+        if (condition(in.cond)) {
+          st_ |= 1u << 13;
           if (call_depth == 0) {
             stop = true;
           } else {

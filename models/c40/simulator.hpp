@@ -83,7 +83,8 @@ class Simulator {
   float get_float(int reg) const;
   std::uint32_t status() const { return st_; }
 
-  // Runs from `entry` until a RETS with no CALL open (the routine returns to its caller) or IDLE;
+  // Runs from `entry` until a RETS or RETI with no CALL open (the routine or the interrupt handler
+  // returns to its caller) or IDLE;
   // throws std::runtime_error on an invalid word, a register read in the wrong format, an access
   // outside memory or more than max_instructions. The stats are this run's only.
   RunStats run(std::uint32_t entry, std::uint64_t max_instructions = 1000000);

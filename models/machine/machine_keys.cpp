@@ -167,8 +167,22 @@ void declare_dsp(std::vector<MachineKey>& k) {
   k.push_back(
       integer<M>(
           "dsp.interrupt_cycles", [](auto& m) -> auto& { return m.dsp.interrupt_cycles; }, 0, 1000000, "cycles",
-          "interrupt: response, context save and restore per record waited for")
-          .estimate(10, 40, "our estimate: the C40's interrupt response and a context save of a few registers to a full one"));
+          "interrupt, estimated: response, context save and restore per interrupt waited for")
+          .estimate(10, 40, "our estimate: the C40's interrupt response and a context save of a few registers to a full one")
+          .when([](const M& m) {
+            return m.dsp.cost_model == DspCostModelKind::Estimated && m.dsp.result_reading == ResultReading::Interrupt;
+          }));
+  k.push_back(
+      integer<M>(
+          "dsp.interrupt_latency_cycles", [](auto& m) -> auto& { return m.dsp.interrupt_latency_cycles; }, 0, 1000000, "cycles",
+          "interrupt, counted: the response from the result-valid line to the handler's first instruction (the handler, IDLE "
+          "and the branch back are interrupt.asm's, counted; docs/c40.md)")
+          .estimate(4, 16,
+                    "our estimate: a standard branch's pipeline flush (4, SPRU031 7.2), the PC's push, the vector's fetch and "
+                    "the IIOF pin's synchronisation; SPRU063's latency figure was not in the searchable sources")
+          .when([](const M& m) {
+            return m.dsp.cost_model == DspCostModelKind::Counted && m.dsp.result_reading == ResultReading::Interrupt;
+          }));
   k.push_back(integer<M>(
                   "dsp.dma_record_cycles", [](auto& m) -> auto& { return m.dsp.dma_record_cycles; }, 0, 1000000, "cycles",
                   "dma: the CPU takes a record from the memory the DMA wrote it to")

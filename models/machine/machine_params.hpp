@@ -59,7 +59,10 @@ struct DspCostModel {
   int rays_in_flight = 1;
   ResultReading result_reading = ResultReading::Polling;
   DspCostModelKind cost_model = DspCostModelKind::Counted;
-  int interrupt_cycles = 20;  // interrupt: the response, context save and restore (estimate)
+  int interrupt_cycles = 20;  // interrupt, estimated: the response, context save and restore (estimate)
+  // interrupt, counted: the response before the handler's first instruction (estimate; the
+  // handler, IDLE and the branch back are interrupt.asm's, counted).
+  int interrupt_latency_cycles = 8;
   int dma_record_cycles = 4;  // dma: the CPU takes a record the DMA copied into its memory (estimate)
   // The estimated table (cost_model estimated):
   int ray_setup_cycles = 150;  // view transform, box clipping, fixed-point conversion

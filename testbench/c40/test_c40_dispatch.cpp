@@ -85,18 +85,18 @@ std::uint32_t flag_word_of(const Queues& q, std::uint32_t s) { return q.flag_wor
 // standard branch and RETSU 4, a delayed branch 1 and its 3 slots; a STATUS read 1 + w; a memory
 // access through an auxiliary register right after a write to an auxiliary or index register 2
 // stalled cycles, with one instruction between 1: SPRU031 8.2.2):
-//   the head: 5 LDI, BNED and 3 slots = 9;
-//   the inbox's test: CMPI, BEQD and 3 slots = 5; rays_in_flight's: CMPI, BGED and 3 slots = 5;
-//   the message's room: LDI AR0, CMPI, BLTD and 3 slots = 6; ready_'s: 3 LDI, ADDI, AND, CMPI, BLTD and 3 slots = 10;
-//   STATUS's test: LDI (1 + w), AND, BNE 4 = 6 + w;
+//   the head: LDI, BNED and 3 slots = 5; the inbox's and rays_in_flight's test: LDIEQ, CMPI, BGED and
+//   3 slots = 6;
+//   the message's room: SUBI, LDI 1 + 1 stalled (IR0 loaded in the last slot), 3 LDI, 3 LDI of AR1 IR0
+//   IR1, ADDI, AND, LDI AR0, CMPI, BLTD and 3 slots = 17;
+//   ready_'s: 5 LDI, 2 LDI of IR0 IR1, ADDI, AND, CMPI, BLTD and 3 slots = 14;
+//   STATUS's test: LDI (1 + w), AND, BNE 4 = 6 + w; after a full one, flights_'s head and ring again: 3;
 //   starting the message: 16 and RETSU = 20; issuing ready_'s head: 10 and RETSU = 14;
-//   waiting: CMPI, BEQD and 3 slots 5, LDI IR0, LDI, the LDI of AR0 1 + 1 stalled (IR0 loaded with one
-//   instruction between), the LDI of the flag word 1 + 2 stalled (AR0 just loaded), AND, CMPI, LDIEQ,
-//   RETSU = 5 + 4 + 3 + 3 + 4 = 19; idle: CMPI, BEQD and 3 slots, RETSU = 9.
-enum DPath { Idle, Wait, WaitAtLimit, WaitFullReady, WaitFullTake, Ready, ReadyStatus, Take, TakeStatus, kDPaths };
+//   the head flight's record: CMPI, BEQD and 3 slots 5, LDI AR0, the LDI of its flag word 1 + 2 stalled
+//   (AR0 just loaded), AND, CMPI, LDIEQ, RETSU = 16; idle: CMPI, BEQD, 3 slots, LDI, RETSU = 10.
+enum DPath { Idle, Wait, WaitFullReady, WaitFullTake, Ready, ReadyStatus, Take, TakeStatus, kDPaths };
 const char* kDNames[] = {"idle",
                          "wait",
-                         "wait_at_limit",
                          "wait_full_ready",
                          "wait_full_take",
                          "issue_ready",
@@ -104,25 +104,19 @@ const char* kDNames[] = {"idle",
                          "take_message",
                          "take_message_status"};
 constexpr int kDCycles[kDPaths] = {
-    9 + 5 + 9,                       // idle 23
-    9 + 5 + 19,                      // wait 33
-    9 + 5 + 5 + 19,                  // wait_at_limit 38
-    9 + 10 + 6 + kWait + 19,         // wait_full_ready 44 + w
-    9 + 5 + 5 + 6 + 6 + kWait + 19,  // wait_full_take 50 + w
-    9 + 10 + 14,                     // issue_ready 33
-    9 + 10 + 6 + kWait + 14,         // issue_ready_status 39 + w
-    9 + 5 + 5 + 6 + 20,              // take_message 45
-    9 + 5 + 5 + 6 + 6 + kWait + 20,  // take_message_status 51 + w
+    5 + 6 + 10,                       // idle 21
+    5 + 6 + 16,                       // wait 27 (the inbox empty or rays_in_flight reached)
+    5 + 14 + 6 + kWait + 3 + 16,      // wait_full_ready 44 + w
+    5 + 6 + 17 + 6 + kWait + 3 + 16,  // wait_full_take 53 + w
+    5 + 14 + 14,                      // issue_ready 33
+    5 + 14 + 6 + kWait + 14,          // issue_ready_status 39 + w
+    5 + 6 + 17 + 20,                  // take_message 48
+    5 + 6 + 17 + 6 + kWait + 20,      // take_message_status 54 + w
 };
-constexpr DspPath kDCharged[kDPaths] = {DspPath::DispatchIdle,
-                                        DspPath::DispatchWait,
-                                        DspPath::DispatchWaitAtLimit,
-                                        DspPath::DispatchWaitFullReady,
-                                        DspPath::DispatchWaitFullTake,
-                                        DspPath::DispatchIssueReady,
-                                        DspPath::DispatchIssueReadyStatus,
-                                        DspPath::DispatchTakeMessage,
-                                        DspPath::DispatchTakeMessageStatus};
+constexpr DspPath kDCharged[kDPaths] = {DspPath::DispatchIdle,          DspPath::DispatchWait,
+                                        DspPath::DispatchWaitFullReady, DspPath::DispatchWaitFullTake,
+                                        DspPath::DispatchIssueReady,    DspPath::DispatchIssueReadyStatus,
+                                        DspPath::DispatchTakeMessage,   DspPath::DispatchTakeMessageStatus};
 
 struct Outcome {
   bool ok = true;
@@ -167,7 +161,7 @@ Outcome run_dispatch(Simulator& sim, const Program& prog, const Queues& q, std::
   } else if (q.flights == 0) {
     want = Idle;
   } else {
-    want = q.inbox > 0 ? WaitAtLimit : Wait;
+    want = Wait;
   }
   o.path = want;
   if (static_cast<int>(s.wait_state_cycles) != accesses * kWait) return fail("STATUS reads");

@@ -150,16 +150,37 @@ TEST_CASE("decoupling: dsp.speed_factor k is a DSP of cycle_ns / k", "[decouplin
 }
 
 TEST_CASE("decoupling: interrupts spare the polls and cost their service", "[decoupling]") {
-  const simulation::RunResult p = run(kSmall, {"dsp.rays_in_flight=2"});
-  const simulation::RunResult i = run(kSmall, {"dsp.rays_in_flight=2", "dsp.result_reading=\"interrupt\""});
+  // A DSP 16 times the C40, which waits for its records (the C40 itself, its counted dispatch
+  // loop included, reads them slower than small_test's voxel processors write them).
+  const std::vector<std::string> fast{"dsp.rays_in_flight=2", "dsp.speed_factor=16"};
+  auto with = [&](std::vector<std::string> more) {
+    more.insert(more.begin(), fast.begin(), fast.end());
+    return run(kSmall, more);
+  };
+  // The estimated table: without a service cost an interrupt sees the record no later than the next poll would.
+  const simulation::RunResult p = with({"dsp.cost_model=\"estimated\""});
+  const simulation::RunResult i = with({"dsp.cost_model=\"estimated\"", "dsp.result_reading=\"interrupt\""});
   const simulation::RunResult i0 =
-      run(kSmall, {"dsp.rays_in_flight=2", "dsp.result_reading=\"interrupt\"", "dsp.interrupt_cycles=0"});
+      with({"dsp.cost_model=\"estimated\"", "dsp.result_reading=\"interrupt\"", "dsp.interrupt_cycles=0"});
   std::uint64_t interrupts = 0;
   for (const auto& d : i.stats["dsps"]) interrupts += d["interrupts"].get<std::uint64_t>();
   CHECK(interrupts > 0);
-  // Without a service cost an interrupt sees the record no later than the next poll would.
   CHECK(i0.stats["frame_ms"].get<double>() <= p.stats["frame_ms"].get<double>() * 1.001);
   CHECK(i.stats["frame_ms"].get<double>() > i0.stats["frame_ms"].get<double>());
+  // Counted: interrupt.asm's handler and wait are charged, and the response's estimate adds to them.
+  const simulation::RunResult c = with({"dsp.result_reading=\"interrupt\""});
+  const simulation::RunResult c0 = with({"dsp.result_reading=\"interrupt\"", "dsp.interrupt_latency_cycles=0"});
+  std::uint64_t waits = 0, wait_cycles = 0;
+  for (const auto& d : c0.stats["dsps"]) {
+    REQUIRE(d["routines"].contains("interrupt"));
+    const auto& paths = d["routines"]["interrupt"]["paths"];
+    if (!paths.contains("wait")) continue;  // a DSP that never waited
+    waits += paths["wait"]["calls"].get<std::uint64_t>();
+    wait_cycles += paths["wait"]["cycles"].get<std::uint64_t>();
+  }
+  CHECK(waits > 0);
+  CHECK(wait_cycles == 13 * waits);  // RETSLT 4, IDLE 1, RETIU 4, BR 4 (docs/c40.md)
+  CHECK(c.stats["frame_ms"].get<double>() > c0.stats["frame_ms"].get<double>());
 }
 
 TEST_CASE("decoupling: what bounds the frame, per component", "[decoupling]") {

@@ -123,6 +123,9 @@ TEST_CASE("skipping idle cycles and charging empty polls at once change neither 
     mp.vp.result_fifo_depth = c.depth;
     mp.dsp.rays_in_flight = c.in_flight;
     mp.dsp.result_reading = c.reading;
+    // Interrupts: a DSP four times the C40, which waits for its records (the C40 itself, its
+    // counted dispatch loop included, reads them slower than this voxel processor writes them).
+    mp.dsp.speed_factor = c.reading == machine::ResultReading::Interrupt ? 4 : 1;
     std::vector<Image> images;
     std::vector<double> frame_ms, dsp_ms;
     std::vector<std::vector<std::uint64_t>> vp_counts;

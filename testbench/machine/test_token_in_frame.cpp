@@ -122,7 +122,7 @@ TEST_CASE("one port per neighbour in a frame: each token hand-over adds its time
   // alone keep a port busy for longer than the whole frame without them: a frame is at least its
   // ports' busy time (check_one_frame).
   CHECK(with.r.frame.frame_time >= without.r.frame.frame_time);
-  constexpr int kLongToken = 500000;  // 0.5 ms a hand-over
+  constexpr int kLongToken = 1000000;  // 1 ms a hand-over (the counted frame without them is 14.8 ms)
   const Frame slow = half_duplex_frame(kLongToken);
   check_one_frame(slow, kLongToken);
   sc_time port_tokens;  // the most hand-over time one port carries

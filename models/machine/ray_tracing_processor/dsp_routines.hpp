@@ -34,13 +34,12 @@ enum class DspPath : int {
   MessageOwnSubcube,        // message.asm: built for this processor's own next subcube
   Unpack,                   // unpack.asm: a message from a communication port
   PortAccess,               // one access to the voxel processor's registers (P0/P1)
-  Interrupt,                // the interrupt's response, save and restore (an estimate: dsp.interrupt_cycles)
+  Interrupt,                // the interrupt's response (estimates: dsp.interrupt_cycles, counted dsp.interrupt_latency_cycles)
   DmaRecord,                // the CPU takes a record the DMA copied (an estimate: dsp.dma_record_cycles)
   SharedMemory,             // a message's words written to or read from the memory shared with the I/O processor
   // dispatch.asm's `dispatch`: the loop's choice, once per step of frame_software's loop
   DispatchIdle,               // no flight and no message: the CPU idles until one comes
-  DispatchWait,               // the head flight's record next (the inbox empty)
-  DispatchWaitAtLimit,        // the same, rays_in_flight reached with messages waiting
+  DispatchWait,               // the head flight's record next (the inbox empty or rays_in_flight reached)
   DispatchWaitFullReady,      // a trace1 ready but STATUS says the FIFO is full (1 access)
   DispatchWaitFullTake,       // a message waiting but STATUS says the FIFO is full (1 access)
   DispatchIssueReady,         // ready_'s head issued (fewer outstanding than the FIFO holds)
@@ -58,6 +57,8 @@ enum class DspPath : int {
   IssueInstruction,       // issue.asm: SEARCH or TRACE1 (7 port writes, charged apart)
   IssueLoadThreshold,     // issue.asm: LOAD THRESHOLD, once a frame (8 port writes)
   FinalValue,             // final.asm: the final value's five words to the bus (the bus's time apart)
+  InterruptWait,          // interrupt.asm: each interrupt waited for (RETSLT, IDLE, the handler's RETI, BR)
+  InterruptCallReturn,    // interrupt.asm: its CALL and last RETSLT, once per record waited for
   Count
 };
 constexpr int kDspPathCount = static_cast<int>(DspPath::Count);
@@ -99,15 +100,14 @@ inline constexpr std::array<DspPathInfo, kDspPathCount> kDspPaths{{
     {"dma", "record", -1, 0, false},
     {"shared_memory", "message_words", -1, 0, false},
     // dispatch.asm. Dispatch: the cycles with RETS at 0 wait states less the STATUS read's 1.
-    {"dispatch", "idle", 23, 0, true},
-    {"dispatch", "wait", 33, 0, true},
-    {"dispatch", "wait_at_limit", 38, 0, true},
+    {"dispatch", "idle", 21, 0, true},
+    {"dispatch", "wait", 27, 0, true},
     {"dispatch", "wait_full_ready", 43, 1, true},
-    {"dispatch", "wait_full_take", 49, 1, true},
+    {"dispatch", "wait_full_take", 52, 1, true},
     {"dispatch", "issue_ready", 33, 0, true},
     {"dispatch", "issue_ready_status", 38, 1, true},
-    {"dispatch", "take_message", 45, 0, true},
-    {"dispatch", "take_message_status", 50, 1, true},
+    {"dispatch", "take_message", 48, 0, true},
+    {"dispatch", "take_message_status", 53, 1, true},
     {"record", "dropped", 21, 0, true},
     {"record", "point", 21, 0, true},
     {"record", "end_forward", 23, 0, true},
@@ -119,6 +119,9 @@ inline constexpr std::array<DspPathInfo, kDspPathCount> kDspPaths{{
     {"issue", "instruction", 16, 7, true},
     {"issue", "load_threshold", 16, 8, true},
     {"final", "value", 11, 5, true},
+    // interrupt.asm: RETSLT 4, IDLE 1, RETIU 4, BR 4 an interrupt beside its read; RETSLT 4 once.
+    {"interrupt", "wait", 13, 0, false},
+    {"interrupt", "call_return", 4, 0, true},
 }};
 
 constexpr const DspPathInfo& info(DspPath p) { return kDspPaths[static_cast<std::size_t>(p)]; }

@@ -41,8 +41,8 @@ RayTracingProcessor::RayTracingProcessor(sc_core::sc_module_name name, int index
     int c = 0;
     if (p == DspPath::PortAccess)
       c = counted_ ? 0 : d.port_access_cycles;  // counted: its time is the interface's, not the DSP's cycles
-    else if (p == DspPath::Interrupt)
-      c = d.interrupt_cycles;
+    else if (p == DspPath::Interrupt)           // counted: the response only, the handler is interrupt.asm's
+      c = counted_ ? d.interrupt_latency_cycles : d.interrupt_cycles;
     else if (p == DspPath::DmaRecord)
       c = d.dma_record_cycles;
     else if (counted_)
@@ -153,6 +153,7 @@ std::uint32_t RayTracingProcessor::access(bool write, std::uint32_t address, std
 }
 
 void RayTracingProcessor::issue(Opcode op, const FixedPoint3& p, const FixedPoint3& d, std::uint32_t data) {
+  charge(op == Opcode::LoadThreshold ? DspPath::IssueLoadThreshold : DspPath::IssueInstruction);  // issue.asm
   access(true, regs::kX, coord_bits(p.x));
   access(true, regs::kY, coord_bits(p.y));
   access(true, regs::kZ, coord_bits(p.z));
@@ -211,13 +212,15 @@ bool RayTracingProcessor::wait_record(ResultRecord& r, bool flags_only, bool may
     return false;
   };
   const bool polling = reading_ == ResultReading::Polling;
-  if (polling) charge(DspPath::PollCallReturn);  // CALL poll (its RETS is charged with it)
+  if (polling) charge(DspPath::PollCallReturn);                                    // CALL poll (its RETS is charged with it)
+  if (reading_ == ResultReading::Interrupt) charge(DspPath::InterruptCallReturn);  // CALL wait_irq, its RETSLT
   while (!((v = access(false, regs::kResultValue, 0, true)) & regs::kResultValidBit)) {
     if (!polling) {
       if (!idle_until_record(may_leave)) return leave();
       if (reading_ == ResultReading::Interrupt) {  // the interrupt service routine reads the record
         ++stats_.interrupts;
-        charge(DspPath::Interrupt);
+        charge(DspPath::Interrupt);      // the response
+        charge(DspPath::InterruptWait);  // interrupt.asm: the read's branch, IDLE, RETI, the branch back
       }
       continue;
     }
@@ -295,6 +298,7 @@ void RayTracingProcessor::send(const RayMessage& m) {
 // The ray's final value over the central bus to the frame buffer unit (the call returns when
 // the bus has carried it).
 void RayTracingProcessor::final_value(const RayMessage& m) {
+  charge(DspPath::FinalValue);  // final.asm: the five words written; their transfer is the bus's time
   sync();
   encode_final(m, final_words_.data());
   write_payload(bus_payload_, 0, final_words_.data(), kFinalValueBytes);
@@ -366,10 +370,12 @@ void RayTracingProcessor::close_flight(const Flight& f) {
 void RayTracingProcessor::record_for_head(const ResultRecord& r) {
   Flight& f = flights_.front();
   ++f.records;
+  // Each branch charges dispatch.asm's `record` path that makes the same choice.
   if (f.search) {  // the search's one record: the end of the segment, or the point over the threshold
     Flight g = f;
     flights_.pop_front();
     if (!(r.flags & kFlagThresholdExceeded)) {
+      charge(DspPath::RecordSearchEnd);
       forward_or_finish(g.m, render::advance(g.p, g.m.increment, r.count));
       close_flight(g);
       return;
@@ -379,14 +385,18 @@ void RayTracingProcessor::record_for_head(const ResultRecord& r) {
     g.search = false;
     // Its trace1 joins the back of the line. With fewer instructions outstanding than the FIFO
     // holds it cannot find the FIFO full; otherwise it waits its turn in the DSP (ready_).
-    if (flights_.size() < static_cast<std::size_t>(params_.vp.instruction_fifo_depth))
+    if (flights_.size() < static_cast<std::size_t>(params_.vp.instruction_fifo_depth)) {
+      charge(DspPath::RecordThresholdIssued);
       issue_flight(g);
-    else
+    } else {
+      charge(DspPath::RecordThresholdQueued);
       ready_.push_back(g);
+    }
     return;
   }
   render::RayState& st = f.m.state;
   if (r.flags & kFlagEndOfSegment) {
+    charge(st.terminated ? DspPath::RecordEndFinal : DspPath::RecordEndForward);
     const Flight g = f;
     flights_.pop_front();
     if (g.m.state.terminated)
@@ -396,7 +406,11 @@ void RayTracingProcessor::record_for_head(const ResultRecord& r) {
     close_flight(g);
     return;
   }
-  if (st.terminated) return;  // the rest of the segment is read and dropped
+  if (st.terminated) {  // the rest of the segment is read and dropped
+    charge(DspPath::RecordDropped);
+    return;
+  }
+  charge(DspPath::RecordPoint);
   static constexpr DspPath kShade[] = {DspPath::ShadeTransparent, DspPath::ShadeUnlit, DspPath::ShadeDiffuse,
                                        DspPath::ShadeSpecular};
   if (on_shade) on_shade(r, st);
@@ -482,13 +496,27 @@ void RayTracingProcessor::frame_software() {
   if (on_initiated) on_initiated();
   // The DSP's loop: issue while a slot is free and a segment waits (a trace1 after its search
   // first, then the inbox's messages in their order), else take the next record.
+  // Each choice charges dispatch.asm's `dispatch` path that makes it (STATUS read or not).
+  const std::size_t depth = static_cast<std::size_t>(params_.vp.instruction_fifo_depth);
   for (;;) {
     bool room = true;
-    while (!ready_.empty() && (room = instruction_room())) {
+    while (!ready_.empty()) {
+      const bool asked = flights_.size() >= depth;  // instruction_room reads STATUS
+      if (!(room = instruction_room())) {
+        charge(DspPath::DispatchWaitFullReady);
+        break;
+      }
+      charge(asked ? DspPath::DispatchIssueReadyStatus : DspPath::DispatchIssueReady);
       issue_flight(ready_.front());
       ready_.pop_front();
     }
-    while (room && ready_.empty() && flights_.size() < rays_in_flight_ && !inbox_.empty() && (room = instruction_room())) {
+    while (room && ready_.empty() && flights_.size() < rays_in_flight_ && !inbox_.empty()) {
+      const bool asked = flights_.size() >= depth;
+      if (!(room = instruction_room())) {
+        charge(DspPath::DispatchWaitFullTake);
+        break;
+      }
+      charge(asked ? DspPath::DispatchTakeMessageStatus : DspPath::DispatchTakeMessage);
       RayMessage m = inbox_.front();
       inbox_.pop_front();
       if (m.hops > 0) {  // unpack a message from the ring, read from the memory shared with the I/O processor
@@ -497,7 +525,8 @@ void RayTracingProcessor::frame_software() {
       }
       start_segment(m);
     }
-    if (flights_.empty()) {
+    if (flights_.empty()) {  // (the inbox is empty too: a message would have been taken)
+      charge(DspPath::DispatchIdle);
       sync();
       if (inbox_.empty()) {
         wait_for(Waiting::Messages);
@@ -507,6 +536,7 @@ void RayTracingProcessor::frame_software() {
       }
       continue;
     }
+    if (room) charge(DspPath::DispatchWait);  // (a full FIFO's wait is charged above)
     const Flight& f = flights_.front();
     ResultRecord r;
     const bool may_leave = room && flights_.size() + ready_.size() < rays_in_flight_;

@@ -106,6 +106,28 @@ TEST_CASE("DSP cost: counted, each path charged its listing's cycles and the CAL
     CHECK(of(r.stats, DspPath::Unpack).calls == 0);
     CHECK(r.stats.rays_started ==
           of(r.stats, perspective ? DspPath::RaySetupPerspectiveHit : DspPath::RaySetupParallelHit).calls);
+    // The loop's listings (dispatch.asm, issue.asm, final.asm): dispatch's wait 27, record's point
+    // 21 and end of segment 23, issuing 16 beside its writes, a final value 11, each +4 for the CALL.
+    CHECK(per_call(r.stats, DspPath::DispatchWait) == 31);
+    CHECK(per_call(r.stats, DspPath::DispatchTakeMessage) == 52);
+    CHECK(per_call(r.stats, DspPath::RecordPoint) == 25);
+    CHECK(per_call(r.stats, DspPath::RecordEndForward) == 27);
+    CHECK(per_call(r.stats, DspPath::IssueInstruction) == 20);
+    CHECK(per_call(r.stats, DspPath::FinalValue) == 15);
+    // Each record read goes through record's tree once, each read follows a choice to wait, each
+    // instruction issued is issue.asm's, each ray's final value final.asm's.
+    std::uint64_t decided = 0;
+    for (DspPath p : {DspPath::RecordDropped, DspPath::RecordPoint, DspPath::RecordEndForward, DspPath::RecordEndFinal,
+                      DspPath::RecordSearchEnd, DspPath::RecordThresholdIssued, DspPath::RecordThresholdQueued})
+      decided += of(r.stats, p).calls;
+    CHECK(decided == r.stats.records);
+    CHECK(of(r.stats, DspPath::RecordPoint).calls == of(r.stats, DspPath::ReadRecordPoint).calls);  // no ray terminated here
+    CHECK(of(r.stats, DspPath::DispatchWait).calls + of(r.stats, DspPath::DispatchWaitFullReady).calls +
+              of(r.stats, DspPath::DispatchWaitFullTake).calls >=
+          r.stats.records);
+    CHECK(of(r.stats, DspPath::IssueInstruction).calls == r.stats.searches + r.stats.traces);
+    CHECK(of(r.stats, DspPath::IssueLoadThreshold).calls == 1);
+    CHECK(of(r.stats, DspPath::FinalValue).calls == r.stats.finals);
   }
 }
 

@@ -32,35 +32,39 @@
 ; Uses R0-R7, AR0-AR2, IR0, IR1. Port accesses: STATUS once when the FIFO may be full (flights_ at
 ; its depth), as instruction_room reads it.
 dispatch:
-        ldi     *+ar7(3),r3             ; R3 = flights_.size()
-        ldi     *+ar7(9),r4             ; R4 = the FIFO's depth
-        ldi     *+ar7(10),r7            ; R7 = the rings' mask
-        ldi     *+ar7(6),r1             ; R1 = inbox_.size()
-        ldi     *+ar7(0),r2             ; R2 = ready_.size(); Z when empty
+        ldi     *+ar7(0),r2             ; R2 = ready_.size()
         bned    dispatch_ready          ; a trace1 after its search goes first
-        ldi     *+ar7(5),r5             ; slot: R5 = flights_'s tail
-        ldi     *+ar7(1),r6             ; slot: R6 = ready_'s head
+        ldi     *+ar7(3),r3             ; slot: R3 = flights_.size()
         ldi     *+ar7(8),r0             ; slot: R0 = rays_in_flight
-; ready_ empty: the inbox's next message while fewer than rays_in_flight are in flight
-        cmpi    0,r1
-        beqd    dispatch_wait           ; no message
-        ldi     *+ar7(7),r6             ; slot: R6 = inbox_'s head
-        ldi     *+ar7(13),ar1           ; slot: AR1 = inbox_'s ring
-        ldi     r6,ir0                  ; slot: IR0 = inbox_'s head
-        cmpi    r0,r3                   ; flights_.size() against rays_in_flight
-        bged    dispatch_wait           ; as many in flight as may be: wait for a record
-        ldi     r5,ir1                  ; slot: IR1 = flights_'s tail
-        addi    1,r6                    ; slot
-        and     r7,r6                   ; slot: R6 = inbox_'s next head
+        ldi     *+ar7(6),r1             ; slot: R1 = inbox_.size(); Z when empty
+; ready_ empty: the inbox's next message while fewer than rays_in_flight are in flight; with no
+; message, as if none were free (one test for both, so every wait takes the same cycles)
+        ldieq   0,r0
+        cmpi    r0,r3                   ; flights_.size() against rays_in_flight (or 0)
+        bged    dispatch_wait           ; the head's record, or idle
+        ldi     *+ar7(4),r6             ; slot: R6 = flights_'s head (for the wait)
+        ldi     *+ar7(12),ar1           ; slot: AR1 = flights_'s ring
+        ldi     r6,ir0                  ; slot: IR0 = flights_'s head
+; take the message: room?
+        subi    1,r1                    ; R1 = inbox_.size() - 1
+        ldi     *+ar7(7),r6             ; R6 = inbox_'s head
+        ldi     *+ar7(9),r4             ; R4 = the FIFO's depth
+        ldi     *+ar7(5),r5             ; R5 = flights_'s tail
+        ldi     *+ar7(10),r7            ; R7 = the rings' mask
+        ldi     *+ar7(13),ar1           ; AR1 = inbox_'s ring
+        ldi     r6,ir0                  ; IR0 = inbox_'s head
+        ldi     r5,ir1                  ; IR1 = flights_'s tail
+        addi    1,r6
+        and     r7,r6                   ; R6 = inbox_'s next head
         ldi     *+ar1(ir0),ar0          ; AR0 = inbox_.front()
         cmpi    r4,r3                   ; fewer than the FIFO holds: room without asking
         bltd    take_room
         ldi     *+ar7(12),ar2           ; slot: AR2 = flights_'s ring
-        subi    1,r1                    ; slot: inbox_.size() - 1
         addi    1,r5                    ; slot
+        nop                             ; slot
         ldi     *+ar6(12),r0            ; STATUS (instruction_room: a port access)
         and     800h,r0                 ; INSTRUCTION_FULL (bit 11): an OPCODE write would wait
-        bne     dispatch_wait           ; no room: the head's record first
+        bne     dispatch_full           ; no room: the head's record first
 ; start the message: inbox_.pop_front(), flights_.push_back() (start_segment, issue_flight)
 take_room:
         ldi     *+ar0(11),r4            ; R4 = its flag word
@@ -82,6 +86,10 @@ take_room:
         retsu
 ; ready_'s head: room?
 dispatch_ready:
+        ldi     *+ar7(1),r6             ; R6 = ready_'s head
+        ldi     *+ar7(5),r5             ; R5 = flights_'s tail
+        ldi     *+ar7(9),r4             ; R4 = the FIFO's depth
+        ldi     *+ar7(10),r7            ; R7 = the rings' mask
         ldi     *+ar7(11),ar1           ; AR1 = ready_'s ring
         ldi     r6,ir0                  ; IR0 = ready_'s head
         ldi     r5,ir1                  ; IR1 = flights_'s tail
@@ -94,7 +102,7 @@ dispatch_ready:
         addi    1,r5                    ; slot
         ldi     *+ar6(12),r0            ; STATUS (instruction_room)
         and     800h,r0                 ; INSTRUCTION_FULL
-        bne     dispatch_wait
+        bne     dispatch_full
 ; issue it: ready_.pop_front(), flights_.push_back()
 ready_room:
         and     r7,r5                   ; flights_'s next tail
@@ -109,20 +117,24 @@ ready_room:
         ldi     1,r1
         retsu
 ; nothing to issue: the head flight's record, or idle with no flight
-dispatch_wait:
+dispatch_full:                          ; the FIFO full: flights_'s head and ring again
+        ldi     *+ar7(4),r6
+        ldi     *+ar7(12),ar1
+        ldi     r6,ir0
+dispatch_wait:                          ; IR0 = flights_'s head, AR1 = its ring
         cmpi    0,r3
         beqd    dispatch_idle           ; flights_.empty(): wait for a message
-        ldi     *+ar7(4),r6             ; slot: R6 = flights_'s head
-        ldi     *+ar7(12),ar1           ; slot: AR1 = flights_'s ring
-        ldi     0,r0                    ; slot (idle: R1 is inbox_.size(), 0)
-        ldi     r6,ir0
-        ldi     4,r1
+        ldi     0,r0                    ; slot: flags_only 0, unless
+        ldi     4,r1                    ; slot: wait
+        nop                             ; slot
         ldi     *+ar1(ir0),ar0          ; AR0 = flights_.front()
         ldi     *+ar0(11),r2            ; (waits 2 cycles for AR0: SPRU031 8.2.2)
         and     3,r2                    ; previewing, terminated
         cmpi    2,r2                    ; a trace1 of a terminated ray: only its end matters
         ldieq   1,r0                    ; flags_only = !f.search && f.m.state.terminated
+        retsu
 dispatch_idle:
+        ldi     0,r1
         retsu
 
 ; record: the head flight's record. In: AR0 -> the head flight's slot, AR1 -> the record
