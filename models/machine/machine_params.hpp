@@ -76,7 +76,10 @@ struct DspCostModel {
   int rays_in_flight = 1;
   ResultReading result_reading = ResultReading::Polling;
   DspCostModelKind cost_model = DspCostModelKind::Counted;
-  int interrupt_cycles = 20;  // interrupt: the response, context save and restore (estimate)
+  int interrupt_cycles = 20;  // interrupt, estimated: the response, context save and restore (estimate)
+  // interrupt, counted: the response before the handler's first instruction (estimate; the
+  // handler, IDLE and the branch back are interrupt.asm's, counted).
+  int interrupt_latency_cycles = 8;
   int dma_record_cycles = 4;  // dma: the CPU takes a record the DMA copied into its memory (estimate)
   // The estimated table (cost_model estimated):
   int ray_setup_cycles = 150;  // view transform, box clipping, fixed-point conversion
@@ -112,9 +115,9 @@ struct DspCostModel {
     const int data = kDspDataWords + rays_in_flight * kRayMessageSlotWords + kDspStackWords;
     return (code_memory == DspMemory::OnChip ? kDspCodeWords : 0) + (data_memory == DspMemory::OnChip ? data : 0);
   }
-  // Ray messages that fit in what on-chip RAM has left, 12 words each (at least 0).
+  // Ray messages that fit in what on-chip RAM has left, 13 words each (at least 0).
   int inbox_on_chip_messages() const {
-    const int derived = std::max(0, kOnChipWords - on_chip_words_used()) / kRayMessageSlotWords;
+    const int derived = std::max(0, kOnChipWords - on_chip_words_used()) / kInboxMessageWords;
     return inbox_on_chip_limit >= 0 ? std::min(derived, inbox_on_chip_limit) : derived;
   }
 };

@@ -34,11 +34,33 @@ enum class DspPath : int {
   MessageOwnSubcube,        // message.asm: built for this processor's own next subcube
   Unpack,                   // unpack.asm: a message from a communication port
   PortAccess,               // one access to the voxel processor's registers (P0/P1)
-  Interrupt,                // the interrupt's response, save and restore (an estimate: dsp.interrupt_cycles)
+  Interrupt,                // the interrupt's response (estimates: dsp.interrupt_cycles, counted dsp.interrupt_latency_cycles)
   DmaRecord,                // the CPU takes a record the DMA copied (an estimate: dsp.dma_record_cycles)
   SharedMemory,             // a message's words written to or read from the memory shared with the I/O processor
   InboxExternalRead,        // a word of a message the software reads from a slot in external memory
   InboxExternalWrite,       // a word it writes there (its listing counts the word's access at the data's wait states)
+  // dispatch.asm's `dispatch`: the loop's choice, once per step of frame_software's loop
+  DispatchIdle,               // no flight and no message: the CPU idles until one comes
+  DispatchWait,               // the head flight's record next (the inbox empty or rays_in_flight reached)
+  DispatchWaitFullReady,      // a trace1 ready but STATUS says the FIFO is full (1 access)
+  DispatchWaitFullTake,       // a message waiting but STATUS says the FIFO is full (1 access)
+  DispatchIssueReady,         // ready_'s head issued (fewer outstanding than the FIFO holds)
+  DispatchIssueReadyStatus,   // the same after STATUS said there is room (1 access)
+  DispatchTakeMessage,        // the inbox's next message started
+  DispatchTakeMessageStatus,  // the same after STATUS said there is room (1 access)
+  // dispatch.asm's `record`: record_for_head's tree, once per record read
+  RecordDropped,          // a terminated ray's point
+  RecordPoint,            // a point: shade and composite next
+  RecordEndForward,       // a trace1's end of segment: forward or finish next
+  RecordEndFinal,         // a terminated ray's end of segment: its final value next
+  RecordSearchEnd,        // a search ended without the threshold: forward or finish next
+  RecordThresholdIssued,  // a search over the threshold: its trace1 issued from the point that exceeded it
+  RecordThresholdQueued,  // the same, queued in ready_ (the FIFO may be full)
+  IssueInstruction,       // issue.asm: SEARCH or TRACE1 (7 port writes, charged apart)
+  IssueLoadThreshold,     // issue.asm: LOAD THRESHOLD, once a frame (8 port writes)
+  FinalValue,             // final.asm: the final value's five words to the bus (the bus's time apart)
+  InterruptWait,          // interrupt.asm: each interrupt waited for (RETSLT, IDLE, the handler's RETI, BR)
+  InterruptCallReturn,    // interrupt.asm: its CALL and last RETSLT, once per record waited for
   Count
 };
 constexpr int kDspPathCount = static_cast<int>(DspPath::Count);
@@ -88,6 +110,32 @@ inline constexpr std::array<DspPathInfo, kDspPathCount> kDspPaths{{
     {"shared_memory", "message_words", -1, 0, false, 0, 0},
     {"inbox_external", "read_words", -1, 0, false, 0, 0},
     {"inbox_external", "written_words", -1, 0, false, 0, 0},
+    // dispatch.asm. Dispatch: the cycles with RETS at 0 wait states less the STATUS read's 1.
+    {"dispatch", "idle", 21, 0, true, 18, 7},
+    {"dispatch", "wait", 27, 0, true, 22, 9},
+    {"dispatch", "wait_full_ready", 43, 1, true, 36, 15},
+    {"dispatch", "wait_full_take", 52, 1, true, 44, 18},
+    {"dispatch", "issue_ready", 33, 0, true, 30, 17},
+    {"dispatch", "issue_ready_status", 38, 1, true, 33, 17},
+    {"dispatch", "take_message", 48, 0, true, 44, 20},
+    {"dispatch", "take_message_status", 53, 1, true, 47, 20},
+    {"record", "dropped", 21, 0, true, 18, 6},
+    {"record", "point", 21, 0, true, 18, 6},
+    {"record", "end_forward", 23, 0, true, 20, 9},
+    {"record", "end_final", 23, 0, true, 20, 9},
+    {"record", "search_end", 23, 0, true, 20, 9},
+    {"record", "threshold_issued", 58, 0, true, 55, 27},
+    {"record", "threshold_queued", 62, 0, true, 58, 29},
+    // issue.asm: 23 and 24 cycles less its 7 and 8 port writes; final.asm: 16 less its 5 stores.
+    {"issue", "instruction", 16, 7, true, 20, 7},
+    {"issue", "load_threshold", 16, 8, true, 21, 7},
+    {"final", "value", 11, 5, true, 8, 7},
+    // interrupt.asm: RETSLT 4, IDLE 1, RETIU 4, BR 4 an interrupt beside its read; RETSLT 4 once.
+    // Its fetches and data accesses by hand (its test runs the handler apart from the interrupt
+    // that enters it): an interrupt's LDI, RETSLT, IDLE, RETIU and BR fetched, the return address
+    // pushed by the interrupt and popped by RETIU; once, LDI and RETSLT fetched, RETSLT's pop.
+    {"interrupt", "wait", 13, 0, false, 5, 2},
+    {"interrupt", "call_return", 4, 0, true, 2, 1},
 }};
 
 constexpr const DspPathInfo& info(DspPath p) { return kDspPaths[static_cast<std::size_t>(p)]; }
@@ -99,12 +147,15 @@ inline constexpr int kCallFetches = 1;
 inline constexpr int kCallDataAccesses = 1;
 
 // The listings' code: the words of every .words file in c40/ (a test requires their sum).
-inline constexpr int kDspCodeWords = 590;
+inline constexpr int kDspCodeWords = 797;
 // The software's data as the listings lay it out, beside the segments' slots: the shading table
 // (shade.asm and composite.asm, 10 words), the frame table of ray set-up (the parallel view's 26;
 // the perspective view's is 19), the geometry table (message.asm, 4), the record (read_record.asm
-// and shade.asm, 13), shade's output (4) and message build's output for the ring (12).
-inline constexpr int kDspDataWords = 10 + 26 + 4 + 13 + 4 + 12;
+// and shade.asm, 13), shade's output (4), message build's output for the ring (12), and the
+// dispatch loop's state (dispatch.asm, 14) with its rings of ready trace1s and flights (16 each).
+inline constexpr int kDspDataWords = 10 + 26 + 4 + 13 + 4 + 12 + 14 + 16 + 16;
+// A message waiting on-chip: its slot and its place in the inbox's ring of slots (dispatch.asm).
+inline constexpr int kInboxMessageWords = 12 + 1;
 // A segment in flight keeps its message in a slot of its own (message.asm reads it at the end).
 inline constexpr int kRayMessageSlotWords = 12;
 // The stack: the dispatch loop's CALL (one return address) and an interrupt's context save (the

@@ -46,16 +46,16 @@ std::uint64_t per_call(const machine::ImageProcessorStats& s, DspPath p) {
 TEST_CASE("DSP memory: the messages on-chip RAM holds, derived from what code and data leave of it",
           "[machine][ray_tracing_processor][dsp_memory]") {
   machine::DspCostModel d;
-  // 2048 words less the code (590), the data (69), one segment's slot (12) and the stack (32):
-  // 1345 words, 112 messages of 12.
-  CHECK(d.on_chip_words_used() == 590 + 69 + 12 + 32);
-  CHECK(d.inbox_on_chip_messages() == 112);
-  d.rays_in_flight = 8;  // 2048 - 590 - 69 - 96 - 32 = 1261: 105
-  CHECK(d.inbox_on_chip_messages() == 105);
-  d.code_memory = machine::DspMemory::Local;  // 2048 - 69 - 96 - 32 = 1851: 154
-  CHECK(d.inbox_on_chip_messages() == 154);
-  d.data_memory = machine::DspMemory::Global;  // all of it: 2048 / 12 = 170
-  CHECK(d.inbox_on_chip_messages() == 170);
+  // 2048 words less the code (797), the data (115), one segment's slot (12) and the stack (32):
+  // 1092 words, 84 messages of 13 (12 words and a place in the inbox's ring).
+  CHECK(d.on_chip_words_used() == 797 + 115 + 12 + 32);
+  CHECK(d.inbox_on_chip_messages() == 84);
+  d.rays_in_flight = 8;  // 2048 - 797 - 115 - 96 - 32 = 1008: 77
+  CHECK(d.inbox_on_chip_messages() == 77);
+  d.code_memory = machine::DspMemory::Local;  // 2048 - 115 - 96 - 32 = 1805: 138
+  CHECK(d.inbox_on_chip_messages() == 138);
+  d.data_memory = machine::DspMemory::Global;  // all of it: 2048 / 13 = 157
+  CHECK(d.inbox_on_chip_messages() == 157);
   d.inbox_on_chip_limit = 3;  // a test's smaller figure
   CHECK(d.inbox_on_chip_messages() == 3);
 }
@@ -106,12 +106,12 @@ TEST_CASE("DSP memory: a tiny frame with room on-chip for 10 messages, the rest 
   CHECK(of(r.stats, DspPath::InboxExternalRead).cycles == 12 * 3 * external);
   CHECK(of(r.stats, DspPath::InboxExternalRead).time ==
         sc_core::sc_time(50.0 * 36, sc_core::SC_NS) * static_cast<double>(external));
-  // With the derived 112 on-chip slots: only the rays beyond 112 go external.
+  // With the derived 84 on-chip slots: only the rays beyond 84 go external.
   auto derived = one_processor(32, 16);
   derived.dsp.local_wait_states = 3;
   const rtptest::AloneRun d = rtptest::run_alone(head, derived);
   CHECK(d.stats.rays_started == rays);
-  CHECK(d.stats.inbox_external == (rays > 112 ? rays - 112 : 0));
+  CHECK(d.stats.inbox_external == (rays > 84 ? rays - 84 : 0));
   CHECK(of(d.stats, DspPath::InboxExternalRead).cycles == 36 * d.stats.inbox_external);
 }
 
