@@ -436,7 +436,8 @@ if(DIV2A_BUILD_TESTS)
     testbench/c40/test_c40_dispatch.cpp
     testbench/c40/test_c40_issue.cpp
     testbench/c40/test_c40_final.cpp
-    testbench/c40/test_c40_interrupt.cpp)
+    testbench/c40/test_c40_interrupt.cpp
+    testbench/c40/test_c40_dma.cpp)
   target_include_directories(div2a_c40_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(div2a_c40_tests PRIVATE DIV2A_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   target_link_libraries(div2a_c40_tests PRIVATE div2a_c40 div2a_rendering Catch2::Catch2)

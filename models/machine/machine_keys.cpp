@@ -207,18 +207,21 @@ void declare_dsp(std::vector<MachineKey>& k) {
   k.push_back(
       integer<M>(
           "dsp.interrupt_latency_cycles", [](auto& m) -> auto& { return m.dsp.interrupt_latency_cycles; }, 0, 1000000, "cycles",
-          "interrupt, counted: the response from the result-valid line to the handler's first instruction (the handler, IDLE "
-          "and the branch back are interrupt.asm's, counted; docs/c40.md)")
+          "interrupt or dma, counted: the response from the result-valid line (dma: the DMA channel's interrupt) to the "
+          "handler's first instruction (the handler, IDLE and the rest are interrupt.asm's or dma.asm's, counted; docs/c40.md)")
           .estimate(4, 16,
                     "our estimate: a standard branch's pipeline flush (4, SPRU031 7.2), the PC's push, the vector's fetch and "
                     "the IIOF pin's synchronisation; SPRU063's latency figure was not in the searchable sources")
           .when([](const M& m) {
-            return m.dsp.cost_model == DspCostModelKind::Counted && m.dsp.result_reading == ResultReading::Interrupt;
+            return m.dsp.cost_model == DspCostModelKind::Counted && m.dsp.result_reading != ResultReading::Polling;
           }));
   k.push_back(integer<M>(
                   "dsp.dma_record_cycles", [](auto& m) -> auto& { return m.dsp.dma_record_cycles; }, 0, 1000000, "cycles",
-                  "dma: the CPU takes a record from the memory the DMA wrote it to")
-                  .estimate(2, 8, "our estimate: reading a record the DMA wrote, from on-chip to external memory"));
+                  "dma, estimated: the CPU takes a record from the memory the DMA wrote it to (counted: dma.asm's paths)")
+                  .estimate(2, 8, "our estimate: reading a record the DMA wrote, from on-chip to external memory")
+                  .when([](const M& m) {
+                    return m.dsp.cost_model == DspCostModelKind::Estimated && m.dsp.result_reading == ResultReading::Dma;
+                  }));
 }
 
 void declare_link(std::vector<MachineKey>& k) {

@@ -109,11 +109,14 @@ struct DspCostModel {
     return m == DspMemory::OnChip ? 0 : m == DspMemory::Local ? local_wait_states : global_wait_states;
   }
   int inbox_wait_states() const { return inbox_memory == DspExternalMemory::Local ? local_wait_states : global_wait_states; }
+  // The code loaded: every listing's but dma.asm's unless it is the reading in use (docs/c40.md).
+  int code_words() const { return kDspCodeWords - (result_reading == ResultReading::Dma ? 0 : kDspDmaCodeWords); }
   // On-chip words the placement takes: the code if on-chip, the data (tables, the segments'
   // slots, the stack) if on-chip (dsp_routines.hpp's figures; above 2K words it does not fit).
   int on_chip_words_used() const {
-    const int data = kDspDataWords + rays_in_flight * kRayMessageSlotWords + kDspStackWords;
-    return (code_memory == DspMemory::OnChip ? kDspCodeWords : 0) + (data_memory == DspMemory::OnChip ? data : 0);
+    const int data = kDspDataWords + (result_reading == ResultReading::Dma ? kDspDmaDataWords : 0) +
+                     rays_in_flight * kRayMessageSlotWords + kDspStackWords;
+    return (code_memory == DspMemory::OnChip ? code_words() : 0) + (data_memory == DspMemory::OnChip ? data : 0);
   }
   // Ray messages that fit in what on-chip RAM has left, 13 words each (at least 0).
   int inbox_on_chip_messages() const {

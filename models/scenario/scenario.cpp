@@ -530,7 +530,7 @@ Scenario finish(const Reader& r, const Sections& s, Scenario sc) {
     const char* key = code ? "dsp.code_memory" : "dsp.data_memory";
     r.fail(key,
            "on_chip does not fit: " + std::to_string(mp.dsp.on_chip_words_used()) + " words of code (" +
-               std::to_string(code ? machine::kDspCodeWords : 0) + ") and data against the C40's " +
+               std::to_string(code ? mp.dsp.code_words() : 0) + ") and data against the C40's " +
                std::to_string(machine::kOnChipWords) + " words on-chip; place code or data in local or global memory",
            s.find(key));
   }

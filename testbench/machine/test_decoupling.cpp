@@ -185,6 +185,56 @@ TEST_CASE("decoupling: interrupts spare the polls and cost their service", "[dec
   CHECK(c.stats["frame_ms"].get<double>() > c0.stats["frame_ms"].get<double>());
 }
 
+TEST_CASE("decoupling: DMA, counted: dma.asm's paths per record instead of the estimate", "[decoupling]") {
+  // A DSP 16 times the C40, so that it waits for its records (as the interrupt test above).
+  const std::vector<std::string> base{"dsp.rays_in_flight=2", "dsp.speed_factor=16", "dsp.result_reading=\"dma\""};
+  const simulation::RunResult c = run(kSmall, base);
+  std::vector<std::string> big = base;
+  big.push_back("dsp.dma_record_cycles=1000");  // the estimated model's key: no effect when counted
+  const simulation::RunResult c1000 = run(kSmall, big);
+  CHECK(c.stats["frame_ms"].get<double>() == c1000.stats["frame_ms"].get<double>());
+  std::uint64_t records = 0, calls[3] = {0, 0, 0}, cycles[3] = {0, 0, 0}, setups = 0, setup_cycles = 0, responses = 0;
+  const char* names[3] = {"dropped", "end_of_segment", "point"};
+  // By hand (dma.asm's test): dropped 28, end of segment 30, point 75 with RETS, each + 4 for the CALL;
+  // the set-up 10 + 4 once a frame.
+  const std::uint64_t per[3] = {32, 34, 79};
+  for (const auto& d : c.stats["dsps"]) {
+    records += d["records"].get<std::uint64_t>();
+    REQUIRE(d["routines"].contains("dma"));
+    const auto& paths = d["routines"]["dma"]["paths"];
+    for (int k = 0; k < 3; ++k)
+      if (paths.contains(names[k])) {
+        calls[k] += paths[names[k]]["calls"].get<std::uint64_t>();
+        cycles[k] += paths[names[k]]["cycles"].get<std::uint64_t>();
+      }
+    CHECK_FALSE(paths.contains("record"));  // the estimate's path is not charged
+    setups += paths["setup"]["calls"].get<std::uint64_t>();
+    setup_cycles += paths["setup"]["cycles"].get<std::uint64_t>();
+    responses += d["routines"]["interrupt"]["paths"]["response"]["calls"].get<std::uint64_t>();
+    CHECK_FALSE(d["routines"].contains("read_record"));  // the decode is dma.asm's
+  }
+  CHECK(records > 0);
+  CHECK(calls[0] + calls[1] + calls[2] == records);
+  CHECK(calls[1] > 0);
+  CHECK(calls[2] > 0);
+  for (int k = 0; k < 3; ++k) CHECK(cycles[k] == per[k] * calls[k]);
+  CHECK(setups == c.stats["dsps"].size());
+  CHECK(setup_cycles == 14 * setups);
+  CHECK(responses == records);  // the channel's interrupt, once a record
+  // Estimated: dsp.dma_record_cycles per record, as before.
+  std::vector<std::string> est = base;
+  est.push_back("dsp.cost_model=\"estimated\"");
+  const simulation::RunResult e = run(kSmall, est);
+  std::uint64_t e_records = 0, e_calls = 0, e_cycles = 0;
+  for (const auto& d : e.stats["dsps"]) {
+    e_records += d["records"].get<std::uint64_t>();
+    e_calls += d["routines"]["dma"]["paths"]["record"]["calls"].get<std::uint64_t>();
+    e_cycles += d["routines"]["dma"]["paths"]["record"]["cycles"].get<std::uint64_t>();
+  }
+  CHECK(e_calls == e_records);
+  CHECK(e_cycles == 4 * e_calls);
+}
+
 TEST_CASE("decoupling: what bounds the frame, per component", "[decoupling]") {
   const simulation::RunResult r = run(kSmall, {"dsp.rays_in_flight=2"});
   const ordered_json& b = r.stats["bounds"];

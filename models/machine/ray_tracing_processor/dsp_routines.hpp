@@ -35,7 +35,7 @@ enum class DspPath : int {
   Unpack,                   // unpack.asm: a message from a communication port
   PortAccess,               // one access to the voxel processor's registers (P0/P1)
   Interrupt,                // the interrupt's response (estimates: dsp.interrupt_cycles, counted dsp.interrupt_latency_cycles)
-  DmaRecord,                // the CPU takes a record the DMA copied (an estimate: dsp.dma_record_cycles)
+  DmaRecord,                // estimated: the CPU takes a record the DMA copied (an estimate: dsp.dma_record_cycles)
   SharedMemory,             // a message's words written to or read from the memory shared with the I/O processor
   InboxExternalRead,        // a word of a message the software reads from a slot in external memory
   InboxExternalWrite,       // a word it writes there (its listing counts the word's access at the data's wait states)
@@ -61,6 +61,11 @@ enum class DspPath : int {
   FinalValue,             // final.asm: the final value's five words to the bus (the bus's time apart)
   InterruptWait,          // interrupt.asm: each interrupt waited for (RETSLT, IDLE, the handler's RETI, BR)
   InterruptCallReturn,    // interrupt.asm: its CALL and last RETSLT, once per record waited for
+  // dma.asm (dsp.result_reading dma, counted): the channel's set-up, and per record the CPU's part
+  DmaSetup,               // dma_setup: the link pointer, the transfer counter and the control word, once a frame
+  DmaRecordDropped,       // dma_record: IDLE, the channel's interrupt's RETI, value and flags, the re-arm
+  DmaRecordEndOfSegment,  // the same with count and segment
+  DmaRecordPoint,         // the same with every field
   Count
 };
 constexpr int kDspPathCount = static_cast<int>(DspPath::Count);
@@ -136,6 +141,14 @@ inline constexpr std::array<DspPathInfo, kDspPathCount> kDspPaths{{
     // pushed by the interrupt and popped by RETIU; once, LDI and RETSLT fetched, RETSLT's pop.
     {"interrupt", "wait", 13, 0, false, 5, 2},
     {"interrupt", "call_return", 4, 0, true, 2, 1},
+    // dma.asm: its test works each out by hand. Per record IDLE 1 and the handler's RETIU 4 (the
+    // interrupt's push and RETIU's pop 2 data accesses) beside the decode from the buffer (its six
+    // words are data memory now, not port accesses) and the re-arm's LDI and STI; the channel's
+    // register writes are on the peripheral bus, not data memory.
+    {"dma", "setup", 10, 0, true, 7, 3},
+    {"dma", "dropped", 28, 0, true, 19, 7},
+    {"dma", "end_of_segment", 30, 0, true, 24, 10},
+    {"dma", "point", 75, 0, true, 66, 23},
 }};
 
 constexpr const DspPathInfo& info(DspPath p) { return kDspPaths[static_cast<std::size_t>(p)]; }
@@ -147,13 +160,19 @@ inline constexpr int kCallFetches = 1;
 inline constexpr int kCallDataAccesses = 1;
 
 // The listings' code: the words of every .words file in c40/ (a test requires their sum).
-inline constexpr int kDspCodeWords = 797;
+inline constexpr int kDspCodeWords = 870;
+// Of them dma.asm's, loaded only with dsp.result_reading dma (the other readings do not link it).
+inline constexpr int kDspDmaCodeWords = 73;
 // The software's data as the listings lay it out, beside the segments' slots: the shading table
 // (shade.asm and composite.asm, 10 words), the frame table of ray set-up (the parallel view's 26;
 // the perspective view's is 19), the geometry table (message.asm, 4), the record (read_record.asm
 // and shade.asm, 13), shade's output (4), message build's output for the ring (12), and the
 // dispatch loop's state (dispatch.asm, 14) with its rings of ready trace1s and flights (16 each).
 inline constexpr int kDspDataWords = 10 + 26 + 4 + 13 + 4 + 12 + 14 + 16 + 16;
+// With dsp.result_reading dma also dma.asm's: the record buffer the channel writes (6), its table (the
+// re-arming control word and the record block's address, 2) and the chain's two autoinitialisation
+// blocks (control, source, source index, counter, destination, destination index, link: 7 each).
+inline constexpr int kDspDmaDataWords = 6 + 2 + 7 + 7;
 // A message waiting on-chip: its slot and its place in the inbox's ring of slots (dispatch.asm).
 inline constexpr int kInboxMessageWords = 12 + 1;
 // A segment in flight keeps its message in a slot of its own (message.asm reads it at the end).

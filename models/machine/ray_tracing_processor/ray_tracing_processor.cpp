@@ -53,8 +53,8 @@ RayTracingProcessor::RayTracingProcessor(sc_core::sc_module_name name, int index
       c = counted_ ? 0 : d.port_access_cycles;  // counted: its time is the interface's, not the DSP's cycles
     else if (p == DspPath::Interrupt)           // counted: the response only, the handler is interrupt.asm's
       c = counted_ ? d.interrupt_latency_cycles : d.interrupt_cycles;
-    else if (p == DspPath::DmaRecord)
-      c = d.dma_record_cycles;
+    else if (p == DspPath::DmaRecord)  // estimated only: counted, dma.asm's paths take its place
+      c = counted_ ? 0 : d.dma_record_cycles;
     else if (counted_)
       c = in.counted + (in.called ? kCallCycles : 0) + (in.fetches + (in.called ? kCallFetches : 0)) * w_code +
           (in.data_accesses + (in.called ? kCallDataAccesses : 0)) * w_data;
@@ -291,6 +291,7 @@ bool RayTracingProcessor::wait_record(ResultRecord& r, bool flags_only, bool may
   r = ResultRecord{};
   r.value = static_cast<VoxelValue>(v & 0xFFF);
   r.flags = static_cast<std::uint8_t>((v >> 16) & 0x1F);
+  if (dma && counted_) return dma_record(r, flags_only);
   // The record's routine before its accesses (the listing's flush is its last instruction but one).
   if (flags_only && !(r.flags & kFlagEndOfSegment)) {  // a record to drop: only flush it
     charge(DspPath::ReadRecordDropped);
@@ -315,6 +316,36 @@ bool RayTracingProcessor::wait_record(ResultRecord& r, bool flags_only, bool may
     dma_access_ = false;
     charge(DspPath::DmaRecord);
   }
+  return true;
+}
+
+// Counted, dma: channel 0 of dma.asm reads the record's six result registers into the buffer and
+// writes FLUSH (its bus cycles, not the CPU's: dma_time), whatever the record is; then the CPU takes
+// the channel's interrupt (the response, dsp.interrupt_latency_cycles) and runs dma_record: IDLE,
+// the handler's RETI, the decode from the buffer by read_record's rule, the re-arm.
+bool RayTracingProcessor::dma_record(ResultRecord& r, bool flags_only) {
+  const std::uint32_t xy = access(false, regs::kResultNormalXY, 0), zl = access(false, regs::kResultNormalZLength, 0);
+  const std::uint32_t cs = access(false, regs::kResultCountSegment, 0), l = access(false, regs::kResultLut, 0);
+  const std::uint32_t h = access(false, regs::kResultHighlight, 0);
+  access(true, regs::kFlush, 0);
+  dma_access_ = false;
+  ++stats_.records;
+  charge(DspPath::Interrupt);
+  if (flags_only && !(r.flags & kFlagEndOfSegment)) {
+    charge(DspPath::DmaRecordDropped);
+    return true;
+  }
+  r.count = static_cast<std::uint16_t>(cs & 0xFFFF);
+  r.segment = static_cast<SegmentNumber>(cs >> 16);
+  if (r.flags & kFlagEndOfSegment) {
+    charge(DspPath::DmaRecordEndOfSegment);
+    return true;
+  }
+  r.normal = {regs::decode_normal(xy & 0xFFFF), regs::decode_normal(xy >> 16), regs::decode_normal(zl & 0xFFFF)};
+  r.length = static_cast<std::uint16_t>(zl >> 16);
+  r.lut = LutEntry{static_cast<std::uint8_t>(l), static_cast<std::uint8_t>(l >> 8), static_cast<std::uint8_t>(l >> 16),
+                   static_cast<std::uint8_t>(l >> 24), static_cast<std::uint8_t>(h)};
+  charge(DspPath::DmaRecordPoint);
   return true;
 }
 
@@ -508,6 +539,7 @@ void RayTracingProcessor::frame_software() {
     access(true, regs::kOpcode, static_cast<std::uint32_t>(Opcode::LutWrite));
   }
   issue(Opcode::LoadThreshold, FixedPoint3{}, FixedPoint3{}, params_.render.threshold);
+  if (counted_ && reading_ == ResultReading::Dma) charge(DspPath::DmaSetup);  // dma.asm: the channel started
   // Ray initiation (2.2): the rays whose first point lies in one of this processor's subcubes.
   const render::ViewParams& v = params_.render.view;
   const int clen = params_.vp.memory.clen, sclen = geometry_.sclen;

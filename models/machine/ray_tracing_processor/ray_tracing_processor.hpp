@@ -136,9 +136,10 @@ class RayTracingProcessor : public sc_core::sc_module {
   // The head record of the result FIFO, read and flushed. With `may_leave` (a slot free for a
   // waiting message), the wait gives up as soon as the inbox holds a message: false, nothing read.
   bool wait_record(ResultRecord& r, bool flags_only, bool may_leave);
-  void idle(const sc_core::sc_time& t);  // the DSP's clock advances without work (waiting for an interrupt)
-  void charge(DspPath p);                // the DSP runs one path of a routine (its time from path_time_)
-  void mark();                           // before the DSP's process may be suspended: how far its clock has gone
+  bool dma_record(ResultRecord& r, bool flags_only);  // counted dma: the channel's reads, dma.asm's CPU part
+  void idle(const sc_core::sc_time& t);               // the DSP's clock advances without work (waiting for an interrupt)
+  void charge(DspPath p);                             // the DSP runs one path of a routine (its time from path_time_)
+  void mark();                                        // before the DSP's process may be suspended: how far its clock has gone
   void sync() {
     mark();
     if (reached_.value() > kTimeLimit) stop_out_of_time();
