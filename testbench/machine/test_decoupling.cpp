@@ -199,7 +199,7 @@ TEST_CASE("decoupling: DMA, counted: dma.asm's paths per record instead of the e
   // the set-up 10 + 4 once a frame.
   const std::uint64_t per[3] = {32, 34, 79};
   for (const auto& d : c.stats["dsps"]) {
-    records += d["records"].get<std::uint64_t>();
+    records += d["records_read"].get<std::uint64_t>();
     REQUIRE(d["routines"].contains("dma"));
     const auto& paths = d["routines"]["dma"]["paths"];
     for (int k = 0; k < 3; ++k)
@@ -227,7 +227,7 @@ TEST_CASE("decoupling: DMA, counted: dma.asm's paths per record instead of the e
   const simulation::RunResult e = run(kSmall, est);
   std::uint64_t e_records = 0, e_calls = 0, e_cycles = 0;
   for (const auto& d : e.stats["dsps"]) {
-    e_records += d["records"].get<std::uint64_t>();
+    e_records += d["records_read"].get<std::uint64_t>();
     e_calls += d["routines"]["dma"]["paths"]["record"]["calls"].get<std::uint64_t>();
     e_cycles += d["routines"]["dma"]["paths"]["record"]["cycles"].get<std::uint64_t>();
   }

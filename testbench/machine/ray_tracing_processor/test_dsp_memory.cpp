@@ -58,6 +58,12 @@ TEST_CASE("DSP memory: the messages on-chip RAM holds, derived from what code an
   CHECK(d.inbox_on_chip_messages() == 157);
   d.inbox_on_chip_limit = 3;  // a test's smaller figure
   CHECK(d.inbox_on_chip_messages() == 3);
+  // Reading results by DMA adds dma.asm's 73 words of code and 22 of data (its buffer 6, table 2,
+  // two 7-word blocks): 2048 - 870 - 137 - 12 - 32 = 997, 76 messages of 13.
+  machine::DspCostModel m;
+  m.result_reading = machine::ResultReading::Dma;
+  CHECK(m.on_chip_words_used() == 870 + 137 + 12 + 32);
+  CHECK(m.inbox_on_chip_messages() == 76);
 }
 
 TEST_CASE("DSP memory: code on the local bus and data on the global, each path pays its fetches and data accesses",
