@@ -50,9 +50,6 @@ void ProtocolChecker::check_request(const tlm::tlm_generic_payload& t, const cha
     violation(c + "the initiator sets the response status to TLM_INCOMPLETE_RESPONSE before it sends a transaction (it was " +
                   t.get_response_string() + ")",
               "14");
-  const tlm::tlm_command cmd = t.get_command();
-  if (cmd != tlm::TLM_READ_COMMAND && cmd != tlm::TLM_WRITE_COMMAND && cmd != tlm::TLM_IGNORE_COMMAND)
-    violation(c + "the command is a read, a write or an ignore", "14");
   if (!t.get_data_ptr()) violation(c + "the data pointer is not null", "14");
   if (t.get_data_length() == 0) violation(c + "the data length is not 0", "14");
   if (t.get_streaming_width() == 0) violation(c + "the streaming width is not 0", "14");

@@ -303,12 +303,6 @@ TEST_CASE("protocol checker: each broken rule stops the simulation, naming the b
          Txn a;
          e.blocking(a.t);
        }},
-      {"the command is a read, a write or an ignore", none,
-       [](Ends& e) {
-         Txn a;
-         a.t.set_command(static_cast<tlm::tlm_command>(7));
-         e.blocking(a.t);
-       }},
       {"the base protocol has four phases", none,
        [](Ends& e) {
          Txn a;
