@@ -1,13 +1,13 @@
 #!/usr/bin/python3
 """div2a search against the grid (docs/search.md, "Against the grid"): on sweep_cost.json's design
 space (p x SRAM grade x DSP grade, 60 points, the clock at Tmin, 128^3 head at 128^2 pixels) the
-grid's sweep and, for each seed, scenarios/search/cheapest_16fps.json (TPE: the least cost at >= 16
+grid's sweep and, for each seed, scenarios/search/cheapest_10fps.json (TPE: the least cost at >= 10
 frames/s) and scenarios/search/cost_front.json (TPE, and NSGA-II beside it: cost against frames/s)
 with a third of the grid's evaluations; compares the cheapest configuration found and the front's
 hypervolume with the grid's; and cheapest_20fps.json, which no grid point meets, for what the search
 says then. A search or grid already in OUT (trials.csv, sweep.csv) is read, not run again; each
 search's trials/ and study.db and the grid's runs are removed at the end unless --keep. --large-budget N also searches a larger space (ilv, rays in flight, link speed, both FIFO depths)
-with N evaluations (the issue asks 200). Writes OUT/README.md (the tables), OUT/summary.csv, OUT/grid/ and OUT/<search>_seed<s>/.
+with N evaluations (200 for results/search/). Writes OUT/README.md (the tables), OUT/summary.csv, OUT/grid/ and OUT/<search>_seed<s>/.
 
 Usage: scripts/search_vs_grid.py [--out results/search] [--jobs 2] [--seeds 5] [--large-budget 200] [--grid DIR] [--bin build/div2a]
 """
@@ -23,7 +23,7 @@ import subprocess
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-CHEAPEST = os.path.join(ROOT, "scenarios", "search", "cheapest_16fps.json")
+CHEAPEST = os.path.join(ROOT, "scenarios", "search", "cheapest_10fps.json")
 INFEASIBLE = os.path.join(ROOT, "scenarios", "search", "cheapest_20fps.json")
 
 
@@ -164,7 +164,7 @@ def main():
               "($ x frames/s against cost %.0f $, 0 frames/s). With the counted DSP software the grid's fastest point"
               " gives %s frames/s, so the paper's 20 frames/s has no answer here: `cheapest20_seed1/`"
               " (`cheapest_20fps.json`, seed 1) %s and names the closest trial, p %s, SRAM %s ns, DSP %s ns"
-              " (%s frames/s); the comparison asks for 16 frames/s (`cheapest_16fps.json`)." % (
+              " (%s frames/s); the comparison asks for 10 frames/s (`cheapest_10fps.json`)." % (
                   ref, max((r["frames_per_second"] for r in grid), key=float),
                   "finds none" if not none_met else "WRONGLY finds %d" % len(none_met),
                   none_closest["machine.p"], none_closest["voxel_processor.sram_access_ns"], none_closest["dsp.cycle_ns"],

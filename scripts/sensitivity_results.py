@@ -30,7 +30,7 @@ LT = {"voxel_processor.evaluation": "loosely_timed"}
 SPEED_FACTORS = [4, 8, 12, 16, 32]
 LINKS = [20e6, 40e6]  # the C40's ports (SPRS038) and twice as fast
 TARGET_FPS = 20.0  # the paper's goal (section 4)
-CANDIDATE_FPS = 16.0  # configurations of the cost sweeps at least this fast at default are candidates
+CANDIDATE_FPS = 10.0  # configurations of the cost sweeps at least this fast at default are candidates
 
 
 def env_int(name, default):
@@ -341,7 +341,7 @@ def cheapest(sweeps, out, jobs):
                 "samples_a_non_candidate_might_reach": open_samples}
 
     # The paper's 20 frames/s, and the candidates' own threshold: with the counted software the cost
-    # sweeps' fastest configurations give 16 to 19 frames/s, so the question at 20 may have no answer.
+    # sweeps' fastest configurations give 10 to 11 frames/s, so the question at 20 may have no answer.
     at_target, at_candidate = answer(TARGET_FPS), answer(CANDIDATE_FPS)
     result = dict(at_target, samples=m, seed=3, candidates=[label_rays(c) for c, _ in configs],
                   candidate_rule="frames/s at least %g at default in results/sweep_cost and sweep_cost_rays" % CANDIDATE_FPS,
