@@ -440,27 +440,18 @@ RunStats Simulator::run(std::uint32_t entry, std::uint64_t max_instructions) {
         group_write[3] = t + 1 + stall;
         break;
       }
-      case Op::Retscond: {
-        control_extra = 3;  // RETScond: 4 cycles (SPRU063, RETScond "Cycles")
-        if (condition(in.cond)) {
-          data_access(other_[SP]);  // PC = *SP--: one data read (SPRU063, RETScond), the caller's too
-          if (call_depth == 0) {
-            stop = true;
-          } else {
-            next_pc = word(other_[SP]);
-            other_[SP] -= 1;
-            --call_depth;
-            group_write[3] = t + 1 + stall;
-          }
-        }
-        break;
-      }
+      case Op::Retscond:
       case Op::Reticond: {
-        // RETIcond: as RETScond, 4 cycles, and the global interrupt enable set again (ST's GIE,
-        // bit 13; SPRU063 13, RETIcond). With no CALL open it ends the run: the handler's return.
+        // RETScond and RETIcond: 4 cycles (SPRU063, their "Cycles"). RETScond pops PC = *SP--, a
+        // data read, the caller's too; RETIcond sets the global interrupt enable again (ST's GIE,
+        // bit 13; SPRU063 13, RETIcond). With no CALL open either ends the run: the routine's or
+        // the handler's return.
         control_extra = 3;
         if (condition(in.cond)) {
-          st_ |= 1u << 13;
+          if (u0.op == Op::Retscond)
+            data_access(other_[SP]);
+          else
+            st_ |= 1u << 13;
           if (call_depth == 0) {
             stop = true;
           } else {
